@@ -1,0 +1,1 @@
+"""luxwarp: a renderer for LuxRender 0.8 scene files."""
