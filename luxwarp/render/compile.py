@@ -1,0 +1,294 @@
+"""SceneDescription -> DeviceScene: geometry grouped into BLASes and the
+acceleration structure, shading tables, camera, sampler and film, plus the
+launch/merge hooks the pass loop (driver.py) calls and the FLM resume hooks.
+
+Geometry grouping: every non-instanced world shape is transformed into world
+space and concatenated into ONE bottom-level BVH with an identity instance.
+Per-shape BLASes would overlap in world space (a Cornell box's walls, an
+exporter's one-shape-per-material meshes), so a ray would enter several BLASes
+and pay an instance transform for each; one SAH build over all world triangles
+has no overlap between shapes and is the better tree. ObjectDefinitions are
+built once (one BLAS each) and referenced by their instances.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _have(module: str) -> bool:
+    """True when a teammate's module has landed (used to pick real part vs stand-in)."""
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+# --------------------------------------------------------------------------------------------
+# geometry: Shapes -> BLASes (host side, numpy)
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class MeshBlas:
+    """One bottom-level mesh: triangles of one or more shapes in one space."""
+
+    positions: np.ndarray  # (N,3) float32
+    indices: np.ndarray  # (M,3) int32
+    normals: np.ndarray | None  # (N,3) float32 shading normals (None: geometric)
+    uvs: np.ndarray | None  # (N,2) float32
+    tri_shape: np.ndarray  # (M,) int32: index into GeometryTables.shapes
+
+
+@dataclass
+class QuadricPart:
+    kind: int
+    params: np.ndarray  # float32[8]
+    world_from_object: np.ndarray  # 4x4 float64 (world for world shapes, object space in a BLAS)
+    shape: int  # index into GeometryTables.shapes
+
+
+@dataclass
+class InstanceRef:
+    blas: int  # index into GeometryTables.meshes
+    world_from_instance: np.ndarray
+    motion_end: np.ndarray | None = None
+    time_start: float = 0.0
+    time_end: float = 1.0
+    source: object = None  # the description.Instance (material / media overrides); None for world
+
+
+@dataclass
+class GeometryTables:
+    meshes: list = field(default_factory=list)  # list[MeshBlas]; meshes[0] = world triangles
+    quadrics: list = field(default_factory=list)  # list[QuadricPart], world shapes
+    instances: list = field(default_factory=list)  # list[InstanceRef]; instances[0] = identity world
+    shapes: list = field(default_factory=list)  # list[description.Shape], ids used above
+
+
+def _transform_mesh(mesh, matrix):
+    """Object-space TriangleMesh arrays -> the space `matrix` maps into."""
+    p = np.asarray(mesh.positions, np.float64)
+    pw = p @ matrix[:3, :3].T + matrix[:3, 3]
+    normals = None
+    if getattr(mesh, "normals", None) is not None:
+        nmat = np.linalg.inv(matrix[:3, :3]).T  # normals transform by the inverse transpose
+        n = np.asarray(mesh.normals, np.float64) @ nmat.T
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+        normals = n.astype(np.float32)
+    uvs = None if getattr(mesh, "uvs", None) is None else np.asarray(mesh.uvs, np.float32)
+    return pw.astype(np.float32), np.asarray(mesh.indices, np.int32).reshape(-1, 3), normals, uvs
+
+
+def _concat(parts):
+    """[(positions, indices, normals, uvs, shape_id)] -> one MeshBlas (None when empty)."""
+    if not parts:
+        return None
+    n_verts = [len(p[0]) for p in parts]
+    offsets = np.cumsum([0] + n_verts[:-1])
+    pos = np.concatenate([p[0] for p in parts])
+    idx = np.concatenate([p[1] + o for p, o in zip(parts, offsets)]).astype(np.int32)
+    tri_shape = np.concatenate([np.full(len(p[1]), p[4], np.int32) for p in parts])
+    normals = uvs = None
+    if any(p[2] is not None for p in parts):  # missing normals -> zeros = "use geometric"
+        normals = np.concatenate([p[2] if p[2] is not None else np.zeros((len(p[0]), 3), np.float32)
+                                  for p in parts])
+    if any(p[3] is not None for p in parts):
+        uvs = np.concatenate([p[3] if p[3] is not None else np.zeros((len(p[0]), 2), np.float32)
+                              for p in parts])
+    return MeshBlas(pos, idx, normals, uvs, tri_shape)
+
+
+def build_geometry(description, diagnostics, build_shape=None) -> GeometryTables:
+    """Call H5's build_shape for every shape (each ObjectDefinition once) and group the parts."""
+    if build_shape is None:
+        from luxwarp.geometry.shapes import build_shape
+    tables = GeometryTables()
+    base_dir = description.base_dir
+    world_parts = []
+    for shape in description.shapes:
+        sid = len(tables.shapes)
+        tables.shapes.append(shape)
+        for part in build_shape(shape, base_dir, diagnostics) or []:
+            if hasattr(part, "indices"):
+                world_parts.append((*_transform_mesh(part, shape.world_from_object), sid))
+            else:
+                tables.quadrics.append(QuadricPart(int(part.kind), np.asarray(part.params, np.float32),
+                                                   np.asarray(shape.world_from_object), sid))
+    world = _concat(world_parts)
+    if world is not None:
+        tables.meshes.append(world)
+        tables.instances.append(InstanceRef(0, np.eye(4)))
+    object_blas = {}
+    for inst in description.instances:
+        name = inst.object.name
+        if name not in object_blas:
+            object_blas[name] = _build_object(inst.object, tables, base_dir, diagnostics, build_shape)
+        if object_blas[name] is None:
+            continue
+        tables.instances.append(InstanceRef(object_blas[name], np.asarray(inst.world_from_instance),
+                                            inst.motion_end, inst.time_start, inst.time_end, inst))
+    return tables
+
+
+def _build_object(obj, tables, base_dir, diagnostics, build_shape):
+    parts = []
+    for shape in obj.shapes:
+        sid = len(tables.shapes)
+        tables.shapes.append(shape)
+        for part in build_shape(shape, base_dir, diagnostics) or []:
+            if hasattr(part, "indices"):
+                parts.append((*_transform_mesh(part, shape.world_from_object), sid))
+            else:
+                diagnostics.warn_once(("instanced-quadric", obj.name), obj.loc,
+                                      f"object {obj.name!r}: quadric shapes inside an ObjectBegin "
+                                      "block are not instanced yet; skipped")
+    blas = _concat(parts)
+    if blas is None:
+        return None
+    tables.meshes.append(blas)
+    return len(tables.meshes) - 1
+
+
+# --------------------------------------------------------------------------------------------
+# the DeviceScene the driver runs
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class DeviceScene:
+    """Everything one render needs on one device, with the driver's hooks.
+
+    launch(dev_film, sample_start, nspp) renders samples sample_start ..
+    sample_start + nspp - 1 of every pixel of the sample extent into dev_film;
+    merge(dev_film) adds a worker's sums into the host film and clears them.
+    """
+
+    device: str
+    film: object
+    samples_per_pass: int  # pixels in the film's sample extent (haltspp counts these)
+    seed: int = 0
+    renderer: object = None  # the integrator side (real or stand-in)
+    geometry: GeometryTables | None = None
+    standins: list = field(default_factory=list)  # names of parts still stood in (verbose)
+    flm_path: str | None = None
+    last_result: dict | None = None
+
+    def prepare(self):
+        """Compile/load the kernels before the clock starts (rates exclude compile time)."""
+        prepare = getattr(self.renderer, "prepare", None)
+        if prepare is not None:
+            prepare()
+
+    def new_worker_film(self):
+        return self.film.device_film(self.device)
+
+    def launch(self, dev_film, sample_start: int, nspp: int):
+        self.renderer.launch(dev_film, int(sample_start), int(nspp))
+
+    def merge(self, dev_film):
+        self.film.accumulate_from_device(dev_film)
+
+
+def _extent_pixels(film) -> int:
+    x0, x1, y0, y1 = film.sample_extent
+    return int((x1 - x0) * (y1 - y0))
+
+
+def make_film(description, resolution, output, diagnostics):
+    try:
+        from luxwarp.film import Film
+    except ImportError:
+        Film = None
+    if Film is not None and hasattr(Film, "from_description"):
+        return Film.from_description(description, resolution_override=resolution,
+                                     output_base=output, diagnostics=diagnostics), False
+    from luxwarp.render.standin import StandinFilm  # STAND-IN until H4's Film lands
+
+    return StandinFilm(description, resolution, output, diagnostics), True
+
+
+def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=None,
+                  diagnostics=None, verbose=False) -> DeviceScene:
+    """Build the DeviceScene for `device` (a resolved warp device name)."""
+    film, film_standin = make_film(description, resolution, output, diagnostics)
+    scene = DeviceScene(device=device, film=film, samples_per_pass=_extent_pixels(film), seed=int(seed))
+    if film_standin:
+        scene.standins.append("film")
+    # STAND-IN: until H3/H5/H6/H7's parts are all in, the stand-in tracer renders.
+    from luxwarp.render.standin import StandinRenderer
+
+    scene.renderer = StandinRenderer(description, film, device, seed, diagnostics)
+    scene.standins.append("integrator")
+    if verbose and scene.standins:
+        import sys
+
+        print(f"luxwarp: stand-ins in use: {', '.join(scene.standins)}", file=sys.stderr)
+    return scene
+
+
+# --------------------------------------------------------------------------------------------
+# outputs and FLM resume (fact sheet 4.11, 4.13)
+# --------------------------------------------------------------------------------------------
+
+def _film_base(film) -> str:
+    for name in ("output_base", "base", "filename"):
+        value = getattr(film, name, None)
+        if isinstance(value, str):
+            return value
+    return "luxout"
+
+
+def _flag(film, name, default=False):
+    return bool(getattr(film, name, default))
+
+
+def flm_interval(scene):
+    film = scene.film
+    return getattr(film, "flm_write_interval", getattr(film, "write_interval", None)) \
+        if _flag(film, "write_resume_flm") else None
+
+
+def resume_from_flm(scene, diagnostics) -> int:
+    """Load an existing <filename>.flm (write_resume_flm) -> spp already rendered.
+
+    restart_resume_flm renames an existing file to .flm1 and starts fresh.
+    The returned spp is also where the sample indices continue, so resumed
+    samples are new samples, not repeats of the loaded ones.
+    """
+    film = scene.film
+    if not _flag(film, "write_resume_flm"):
+        return 0
+    path = _film_base(film) + ".flm"
+    scene.flm_path = path
+    if not os.path.exists(path):
+        return 0
+    if _flag(film, "restart_resume_flm"):
+        os.replace(path, path + "1")  # .flm -> .flm1 (an old .flm1 is replaced)
+        return 0
+    try:
+        film.load_flm(path)
+    except Exception as exc:  # noqa: BLE001 - a mismatching/corrupt FLM is ignored, as LuxRender
+        if diagnostics is not None:
+            diagnostics.warning(None, f"{path}: cannot resume from this FLM ({exc}); starting fresh")
+        return 0
+    count = film.sample_count() if callable(getattr(film, "sample_count", None)) else 0.0
+    return int(round(count / max(1, scene.samples_per_pass)))
+
+
+def write_images(scene) -> list[str]:
+    written = scene.film.write_outputs()
+    return [str(p) for p in (written or [])]
+
+
+def write_flm(scene) -> list[str]:
+    """Write <filename>.flm (via .temp + rename) when write_resume_flm is set."""
+    if not _flag(scene.film, "write_resume_flm"):
+        return []
+    path = scene.flm_path or _film_base(scene.film) + ".flm"
+    temp = path + ".temp"
+    scene.film.save_flm(temp)
+    os.replace(temp, path)
+    return [path]
