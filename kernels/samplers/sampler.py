@@ -1,0 +1,54 @@
+"""Sampler dispatch: `SamplerParams` (built by `luxwarp.render.samplers.make_sampler`) and
+`sampler_get(s, pixel, sample_index, dim) -> float in [0,1)`, the one entry point kernels use.
+The dimension layout below is shared by every integrator: lowdiscrepancy stratifies each
+dimension and each pair (2k, 2k+1) jointly, so keep 2-D quantities on such pairs.
+"""
+
+import warp as wp
+
+from .lowdiscrepancy import lowdiscrepancy_sample
+from .random import random_sample
+
+wp.set_module_options({"enable_backward": False})
+
+SAMPLER_RANDOM = wp.constant(0)
+SAMPLER_LOWDISCREPANCY = wp.constant(1)
+
+# dimension layout (Python ints: use them as literals in kernels or pass them in)
+DIM_IMAGE_X = 0  # offset inside the pixel
+DIM_IMAGE_Y = 1
+DIM_LENS_U = 2
+DIM_LENS_V = 3
+DIM_TIME = 4
+DIM_WAVELENGTHS = 5
+DIM_FIRST_FREE = 6  # integrators: bounce b uses DIM_FIRST_FREE + b * (its dims per bounce) ...
+
+
+@wp.struct
+class SamplerParams:
+    type: int  # SAMPLER_*
+    seed: int  # the render seed
+    pixelsamples: int  # samples per pixel per pass (a power of two for lowdiscrepancy)
+    log2_pixelsamples: int  # lowdiscrepancy: log2(pixelsamples)
+
+
+@wp.func
+def sample_dimension(sampler_type: int, seed: int, pixel: int, sample_index: int, dim: int,
+                     log2_pixelsamples: int) -> float:
+    """Value of dimension `dim` of sample `sample_index` (counted over all passes) of `pixel`."""
+    if sampler_type == SAMPLER_LOWDISCREPANCY:
+        return lowdiscrepancy_sample(seed, pixel, sample_index, dim, log2_pixelsamples)
+    return random_sample(seed, pixel, sample_index, dim)
+
+
+@wp.func
+def sampler_get(s: SamplerParams, pixel: int, sample_index: int, dim: int) -> float:
+    return sample_dimension(s.type, s.seed, pixel, sample_index, dim, s.log2_pixelsamples)
+
+
+@wp.kernel
+def fill_samples(s: SamplerParams, pixels: wp.array(dtype=int), sample_start: int,
+                 out: wp.array3d(dtype=float)):
+    """out[p, k, d] = sampler_get(s, pixels[p], sample_start + k, d)."""
+    p, k, d = wp.tid()
+    out[p, k, d] = sampler_get(s, pixels[p], sample_start + k, d)
