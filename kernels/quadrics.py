@@ -1,0 +1,380 @@
+"""Analytic quadrics on the device: ray intersection, normal, area, area sampling.
+
+In: a quadric's kind and its row of `params` (float32[8], layout below, built by
+`luxwarp.geometry.quadrics_host`), an OBJECT-space ray. Out: (t, u, v) with
+LuxRender 0.8's (u, v); outward geometric normals; uniform area samples.
+
+params rows (angles in radians; phimax in (0, 2*pi]):
+  SPHERE        [radius, zmin, zmax, phimax, thetamin, thetamax, 0, 0]   thetamin = acos(zmin/r)
+  CYLINDER      [radius, zmin, zmax, phimax, 0, 0, 0, 0]
+  DISK          [height, radius, innerradius, phimax, 0, 0, 0, 0]
+  CONE          [radius, h_apex, zcut, phimax, 0, 0, 0, 0]   rho(z) = radius*(1 - z/h_apex), 0 <= z <= zcut
+  PARABOLOID    [radius, zmin, zmax, phimax, 0, 0, 0, 0]     z = zmax*(x^2+y^2)/radius^2
+  HYPERBOLOID   [a, b, c, z1, z2, phimax, 0, 0]              x^2+y^2 = a z^2 + b z + c, z between z1 (v=0), z2 (v=1)
+  LENSCOMPONENT [radius, zmin, zmax, phimax, thetamin, thetamax, aperture_radius, 0]
+
+Every surface but the disk is x^2 + y^2 = Q(z) = alpha z^2 + beta z + gamma, so one
+stable quadratic (plus one Newton step along the ray, for float32 accuracy far away)
+serves them all; both roots are tried against the z/phi clipping (lenscomponent:
+only the nearest root, as LuxRender does).
+"""
+
+import warp as wp
+
+wp.set_module_options({"enable_backward": False})
+
+QUADRIC_SPHERE = wp.constant(0)
+QUADRIC_CYLINDER = wp.constant(1)
+QUADRIC_DISK = wp.constant(2)
+QUADRIC_CONE = wp.constant(3)
+QUADRIC_PARABOLOID = wp.constant(4)
+QUADRIC_HYPERBOLOID = wp.constant(5)
+QUADRIC_LENSCOMPONENT = wp.constant(6)
+
+TWO_PI = wp.constant(6.283185307179586)
+
+
+@wp.struct
+class QuadricSample:
+    """A point drawn on a quadric: object-space position and outward unit normal,
+    its (u, v), and the area density pdf at it (1/area where the draw is uniform)."""
+
+    p: wp.vec3
+    n: wp.vec3
+    u: float
+    v: float
+    pdf_area: float
+
+
+@wp.func
+def quadric_phimax(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
+    if kind == QUADRIC_HYPERBOLOID:
+        return params[q, 5]
+    return params[q, 3]
+
+
+@wp.func
+def quadric_coeffs(kind: int, params: wp.array2d(dtype=float), q: int) -> wp.vec3:
+    """(alpha, beta, gamma) of x^2 + y^2 = alpha z^2 + beta z + gamma."""
+    r = params[q, 0]
+    if kind == QUADRIC_SPHERE or kind == QUADRIC_LENSCOMPONENT:
+        return wp.vec3(-1.0, 0.0, r * r)
+    if kind == QUADRIC_CYLINDER:
+        return wp.vec3(0.0, 0.0, r * r)
+    if kind == QUADRIC_CONE:
+        h = params[q, 1]
+        k = r / h
+        return wp.vec3(k * k, -2.0 * r * k, r * r)
+    if kind == QUADRIC_PARABOLOID:
+        return wp.vec3(0.0, r * r / params[q, 2], 0.0)
+    return wp.vec3(params[q, 0], params[q, 1], params[q, 2])  # hyperboloid
+
+
+@wp.func
+def azimuth(p: wp.vec3) -> float:
+    phi = wp.atan2(p[1], p[0])
+    if phi < 0.0:
+        phi = phi + TWO_PI
+    return phi
+
+
+@wp.func
+def quadric_uv_if_inside(kind: int, params: wp.array2d(dtype=float), q: int, p: wp.vec3) -> wp.vec3:
+    """(1, u, v) when the surface point p lies in the clipped part, else (0, 0, 0)."""
+    miss = wp.vec3(0.0, 0.0, 0.0)
+    phimax = quadric_phimax(kind, params, q)
+    phi = azimuth(p)
+    if kind != QUADRIC_LENSCOMPONENT and phimax < TWO_PI and phi > phimax:
+        return miss
+    u = phi / phimax
+    z = p[2]
+    v = float(0.0)
+    if kind == QUADRIC_SPHERE or kind == QUADRIC_LENSCOMPONENT:
+        r = params[q, 0]
+        if kind == QUADRIC_SPHERE and (z < params[q, 1] or z > params[q, 2]):
+            return miss
+        if kind == QUADRIC_LENSCOMPONENT:
+            a = params[q, 6]
+            if p[0] * p[0] + p[1] * p[1] > a * a:
+                return miss
+        theta = wp.acos(wp.clamp(z / r, -1.0, 1.0))
+        v = (theta - params[q, 4]) / (params[q, 5] - params[q, 4])
+    elif kind == QUADRIC_CYLINDER or kind == QUADRIC_PARABOLOID:
+        if z < params[q, 1] or z > params[q, 2]:
+            return miss
+        v = (z - params[q, 1]) / (params[q, 2] - params[q, 1])
+    elif kind == QUADRIC_CONE:
+        if z < 0.0 or z > params[q, 2]:
+            return miss
+        v = z / params[q, 1]
+    elif kind == QUADRIC_HYPERBOLOID:
+        z1 = params[q, 3]
+        z2 = params[q, 4]
+        if z < wp.min(z1, z2) or z > wp.max(z1, z2):
+            return miss
+        v = (z - z1) / (z2 - z1)
+    return wp.vec3(1.0, u, v)
+
+
+@wp.func
+def surface_f(c: wp.vec3, p: wp.vec3) -> float:
+    return p[0] * p[0] + p[1] * p[1] - (c[0] * p[2] + c[1]) * p[2] - c[2]
+
+
+@wp.func
+def surface_grad(c: wp.vec3, p: wp.vec3) -> wp.vec3:
+    return wp.vec3(2.0 * p[0], 2.0 * p[1], -(2.0 * c[0] * p[2] + c[1]))
+
+
+@wp.func
+def refine_root(c: wp.vec3, o: wp.vec3, d: wp.vec3, t: float) -> float:
+    """One Newton step on F(o + t d) = 0; skipped near tangency where it could jump roots."""
+    p = o + t * d
+    g = wp.dot(surface_grad(c, p), d)
+    if wp.abs(g) < 1.0e-20:
+        return t
+    dt = surface_f(c, p) / g
+    if wp.abs(dt) > 1.0e-3 * (wp.abs(t) + 1.0e-6):
+        return t
+    return t - dt
+
+
+@wp.func
+def intersect_disk(params: wp.array2d(dtype=float), q: int, o: wp.vec3, d: wp.vec3,
+                   tmin: float, tmax: float) -> wp.vec3:
+    miss = wp.vec3(-1.0, 0.0, 0.0)
+    if d[2] == 0.0:
+        return miss
+    t = (params[q, 0] - o[2]) / d[2]
+    if t <= tmin or t >= tmax:
+        return miss
+    p = o + t * d
+    r = params[q, 1]
+    ri = params[q, 2]
+    dist2 = p[0] * p[0] + p[1] * p[1]
+    if dist2 > r * r or dist2 < ri * ri:
+        return miss
+    phimax = params[q, 3]
+    phi = azimuth(p)
+    if phimax < TWO_PI and phi > phimax:
+        return miss
+    return wp.vec3(t, phi / phimax, 1.0 - (wp.sqrt(dist2) - ri) / (r - ri))
+
+
+@wp.func
+def intersect_quadric(kind: int, params: wp.array2d(dtype=float), q: int, o: wp.vec3, d: wp.vec3,
+                      tmin: float, tmax: float) -> wp.vec3:
+    """Closest hit in (tmin, tmax) of an object-space ray: (t, u, v); t < 0 means no hit."""
+    miss = wp.vec3(-1.0, 0.0, 0.0)
+    if kind == QUADRIC_DISK:
+        return intersect_disk(params, q, o, d, tmin, tmax)
+    c = quadric_coeffs(kind, params, q)
+    # restart the ray at its closest approach to the object origin, so that the
+    # quadratic's coefficients do not cancel catastrophically for far-away origins
+    scale = wp.dot(d, d)
+    tc = -wp.dot(o, d) / scale
+    o0 = o
+    o = o + tc * d
+    a = d[0] * d[0] + d[1] * d[1] - c[0] * d[2] * d[2]
+    b = 2.0 * (o[0] * d[0] + o[1] * d[1] - c[0] * o[2] * d[2]) - c[1] * d[2]
+    cc = surface_f(c, o)
+    t0 = float(0.0)
+    t1 = float(0.0)
+    if wp.abs(a) <= 1.0e-7 * scale:
+        # ray parallel to the axis (cylinder) or a generator (cone, paraboloid): linear
+        if b == 0.0:
+            return miss
+        t0 = -cc / b
+        t1 = t0
+    else:
+        disc = b * b - 4.0 * a * cc
+        if disc < 0.0:
+            return miss
+        sq = wp.sqrt(disc)
+        qq = float(0.0)
+        if b < 0.0:
+            qq = -0.5 * (b - sq)
+        else:
+            qq = -0.5 * (b + sq)
+        t0 = qq / a
+        t1 = t0
+        if qq != 0.0:
+            t1 = cc / qq
+        if t0 > t1:
+            tt = t0
+            t0 = t1
+            t1 = tt
+    t0 = refine_root(c, o0, d, t0 + tc)
+    t1 = refine_root(c, o0, d, t1 + tc)
+    for i in range(2):
+        t = t0
+        if i == 1:
+            t = t1
+        if t > tmin and t < tmax:
+            hit = quadric_uv_if_inside(kind, params, q, o0 + t * d)
+            if hit[0] > 0.0:
+                return wp.vec3(t, hit[1], hit[2])
+            if kind == QUADRIC_LENSCOMPONENT:
+                return miss  # LuxRender tests only the nearest root of a lens component
+    return miss
+
+
+@wp.func
+def quadric_normal(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp.vec3) -> wp.vec3:
+    """Outward unit geometric normal at an object-space surface point (dp/du x dp/dv; disk: +z)."""
+    if kind == QUADRIC_DISK:
+        return wp.vec3(0.0, 0.0, 1.0)
+    c = quadric_coeffs(kind, params, q)
+    g = surface_grad(c, p_obj)
+    if kind == QUADRIC_HYPERBOLOID and params[q, 4] < params[q, 3]:
+        g = -g  # v runs downward: dp/du x dp/dv points toward the axis
+    return wp.normalize(g)
+
+
+@wp.func
+def hyperboloid_density(params: wp.array2d(dtype=float), q: int, z: float) -> float:
+    """dA / (dz dphi) of x^2+y^2 = Q(z): sqrt(Q + Q'^2/4)."""
+    qz = (params[q, 0] * z + params[q, 1]) * z + params[q, 2]
+    dq = 2.0 * params[q, 0] * z + params[q, 1]
+    return wp.sqrt(wp.max(qz + 0.25 * dq * dq, 0.0))
+
+
+@wp.func
+def quadric_area(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
+    """Area of the clipped surface (what LuxRender's area-light rescale uses)."""
+    phimax = quadric_phimax(kind, params, q)
+    r = params[q, 0]
+    if kind == QUADRIC_SPHERE:
+        return phimax * r * (params[q, 2] - params[q, 1])
+    if kind == QUADRIC_CYLINDER:
+        return phimax * r * (params[q, 2] - params[q, 1])
+    if kind == QUADRIC_DISK:
+        ri = params[q, 2]
+        R = params[q, 1]
+        return 0.5 * phimax * (R * R - ri * ri)
+    if kind == QUADRIC_CONE:
+        h = params[q, 1]
+        zc = params[q, 2]
+        rc = r * (1.0 - zc / h)
+        return 0.5 * phimax * (r + rc) * wp.sqrt((r - rc) * (r - rc) + zc * zc)
+    if kind == QUADRIC_PARABOLOID:
+        k = params[q, 2] / (r * r)
+        a1 = 1.0 + 4.0 * k * params[q, 1]  # 1 + 4 k^2 rho^2 with rho^2 = z / k
+        a2 = 1.0 + 4.0 * k * params[q, 2]
+        return phimax / (12.0 * k * k) * (a2 * wp.sqrt(a2) - a1 * wp.sqrt(a1))
+    if kind == QUADRIC_LENSCOMPONENT:
+        a = wp.min(params[q, 6], r)
+        zc = wp.sqrt(r * r - a * a)
+        return 2.0 * TWO_PI * r * (r - zc)  # the two caps inside the aperture
+    # hyperboloid: Simpson's rule over z
+    z1 = params[q, 3]
+    z2 = params[q, 4]
+    n = int(64)
+    h = (z2 - z1) / float(n)
+    s = hyperboloid_density(params, q, z1) + hyperboloid_density(params, q, z2)
+    for i in range(1, n):
+        w = 2.0
+        if i % 2 == 1:
+            w = 4.0
+        s = s + w * hyperboloid_density(params, q, z1 + h * float(i))
+    return phimax * wp.abs(s * h / 3.0)
+
+
+@wp.func
+def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float, u2: float) -> QuadricSample:
+    """A point on the clipped surface from two uniform numbers in [0, 1).
+
+    Uniform by area (pdf_area = 1/area) for every kind but the hyperboloid, which is
+    drawn uniform in (z, phi) and reports its true area density. Note: LuxRender 0.8
+    samples the *unclipped* quadric; luxwarp samples the part that is hit.
+    """
+    s = QuadricSample()
+    phimax = quadric_phimax(kind, params, q)
+    phi = u2 * phimax
+    cp = wp.cos(phi)
+    sp = wp.sin(phi)
+    r = params[q, 0]
+    rho = float(0.0)
+    z = float(0.0)
+    if kind == QUADRIC_SPHERE:
+        z = params[q, 1] + u1 * (params[q, 2] - params[q, 1])  # Archimedes: uniform in z
+        rho = wp.sqrt(wp.max(r * r - z * z, 0.0))
+    elif kind == QUADRIC_LENSCOMPONENT:
+        zc = wp.sqrt(wp.max(r * r - params[q, 6] * params[q, 6], 0.0))
+        w = 2.0 * u1 - 1.0  # two caps of equal area: sign picks the cap
+        z = wp.sign(w) * (zc + wp.abs(w) * (r - zc))
+        rho = wp.sqrt(wp.max(r * r - z * z, 0.0))
+        phi = u2 * TWO_PI
+        cp = wp.cos(phi)
+        sp = wp.sin(phi)
+    elif kind == QUADRIC_CYLINDER:
+        z = params[q, 1] + u1 * (params[q, 2] - params[q, 1])
+        rho = r
+    elif kind == QUADRIC_DISK:
+        ri = params[q, 2]
+        R = params[q, 1]
+        rho = wp.sqrt(ri * ri + u1 * (R * R - ri * ri))
+        z = params[q, 0]
+    elif kind == QUADRIC_CONE:
+        h = params[q, 1]
+        rc = r * (1.0 - params[q, 2] / h)
+        rho = wp.sqrt(rc * rc + u1 * (r * r - rc * rc))  # density proportional to rho
+        z = h * (1.0 - rho / r)
+    elif kind == QUADRIC_PARABOLOID:
+        k = params[q, 2] / (r * r)
+        a1 = 1.0 + 4.0 * k * params[q, 1]
+        a2 = 1.0 + 4.0 * k * params[q, 2]
+        a15 = a1 * wp.sqrt(a1)
+        m = wp.pow(a15 + u1 * (a2 * wp.sqrt(a2) - a15), 2.0 / 3.0)  # inverse of the area CDF
+        z = (m - 1.0) / (4.0 * k)
+        rho = wp.sqrt(wp.max(z / k, 0.0))
+    else:
+        z = params[q, 3] + u1 * (params[q, 4] - params[q, 3])
+        rho = wp.sqrt(wp.max((params[q, 0] * z + params[q, 1]) * z + params[q, 2], 0.0))
+    s.p = wp.vec3(rho * cp, rho * sp, z)
+    s.n = quadric_normal(kind, params, q, s.p)
+    uvh = quadric_uv_if_inside(kind, params, q, s.p)
+    if kind == QUADRIC_DISK:
+        s.u = u2
+        s.v = 1.0 - (rho - params[q, 2]) / (params[q, 1] - params[q, 2])
+    else:
+        s.u = uvh[1]
+        s.v = uvh[2]
+    if kind == QUADRIC_HYPERBOLOID:
+        s.pdf_area = 1.0 / wp.max(phimax * wp.abs(params[q, 4] - params[q, 3]) *
+                                  hyperboloid_density(params, q, z), 1.0e-30)
+    else:
+        s.pdf_area = 1.0 / quadric_area(kind, params, q)
+    return s
+
+
+@wp.kernel
+def intersect_quadrics_batch(kinds: wp.array(dtype=int), params: wp.array2d(dtype=float),
+                             ray_quadric: wp.array(dtype=int), origins: wp.array(dtype=wp.vec3),
+                             dirs: wp.array(dtype=wp.vec3), tmin: float, tmax: float,
+                             out_tuv: wp.array(dtype=wp.vec3), out_n: wp.array(dtype=wp.vec3)):
+    """Ray i against quadric ray_quadric[i]: (t, u, v) and the outward normal at the hit."""
+    i = wp.tid()
+    q = ray_quadric[i]
+    k = kinds[q]
+    r = intersect_quadric(k, params, q, origins[i], dirs[i], tmin, tmax)
+    out_tuv[i] = r
+    if r[0] >= 0.0:
+        out_n[i] = quadric_normal(k, params, q, origins[i] + r[0] * dirs[i])
+    else:
+        out_n[i] = wp.vec3(0.0, 0.0, 0.0)
+
+
+@wp.kernel
+def sample_quadrics_batch(kinds: wp.array(dtype=int), params: wp.array2d(dtype=float), q: int,
+                          us: wp.array(dtype=wp.vec2), out_p: wp.array(dtype=wp.vec3),
+                          out_n: wp.array(dtype=wp.vec3), out_uvpdf: wp.array(dtype=wp.vec3),
+                          out_area: wp.array(dtype=float)):
+    """Samples of quadric q from the uniform pairs `us`; out_uvpdf = (u, v, pdf_area)."""
+    i = wp.tid()
+    s = sample_quadric(kinds[q], params, q, us[i][0], us[i][1])
+    out_p[i] = s.p
+    out_n[i] = s.n
+    out_uvpdf[i] = wp.vec3(s.u, s.v, s.pdf_area)
+    if i == 0:
+        out_area[0] = quadric_area(kinds[q], params, q)

@@ -1,0 +1,241 @@
+"""Quadric shapes on the host: Shape parameters -> the float32[8] record that
+`luxwarp.kernels.quadrics` reads (layout documented there), plus object-space
+bounds, clipped surface area and a (u, v)-grid tessellation for the preview.
+
+In: a Shape entity (sphere, disk, cylinder, cone, paraboloid, hyperboloid,
+lenscomponent). Out: `Quadric(kind, params)`; parameter rules follow
+LuxRender 0.8 (`shapes/*.cpp`, fact sheet §4.1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+QUADRIC_SPHERE, QUADRIC_CYLINDER, QUADRIC_DISK, QUADRIC_CONE = 0, 1, 2, 3
+QUADRIC_PARABOLOID, QUADRIC_HYPERBOLOID, QUADRIC_LENSCOMPONENT = 4, 5, 6
+KIND_NAMES = ("sphere", "cylinder", "disk", "cone", "paraboloid", "hyperboloid", "lenscomponent")
+QUADRIC_TYPES = frozenset(KIND_NAMES)
+
+
+@dataclass
+class Quadric:
+    kind: int  # QUADRIC_*
+    params: np.ndarray  # float32[8], layout in kernels/quadrics.py
+
+    @property
+    def name(self) -> str:
+        return KIND_NAMES[self.kind]
+
+
+def _record(*values) -> np.ndarray:
+    out = np.zeros(8, np.float32)
+    out[: len(values)] = values
+    return out
+
+
+def _phimax(ps) -> float:
+    return math.radians(min(max(ps.find_float("phimax", 360.0), 0.0), 360.0))
+
+
+def quadric_from_shape(shape, diagnostics=None) -> Quadric | None:
+    """The Quadric for a quadric-type Shape, or None (with an error) when degenerate."""
+    ps = shape.params
+    kind = shape.type
+    phimax = _phimax(ps)
+
+    def bad(msg):
+        if diagnostics is not None:
+            diagnostics.error(shape.loc, f'Shape "{kind}": {msg}; shape ignored')
+        return None
+
+    if phimax <= 0.0:
+        return bad("phimax must be > 0")
+    if kind in ("sphere", "lenscomponent"):
+        r = ps.find_float("radius", 1.0)
+        if r <= 0.0:
+            return bad("radius must be > 0")
+        z0, z1 = ps.find_float("zmin", -r), ps.find_float("zmax", r)
+        zmin, zmax = (min(max(min(z0, z1), -r), r), min(max(max(z0, z1), -r), r))
+        tmin, tmax = math.acos(min(max(zmin / r, -1.0), 1.0)), math.acos(min(max(zmax / r, -1.0), 1.0))
+        if kind == "sphere":
+            if zmax <= zmin:
+                return bad("zmin and zmax leave nothing of the sphere")
+            return Quadric(QUADRIC_SPHERE, _record(r, zmin, zmax, phimax, tmin, tmax))
+        if zmax == zmin:  # only enters (u, v): keep it finite
+            tmin, tmax = 0.0, math.pi
+        ap = ps.find_float("aperture", 1.0) * 0.5
+        return Quadric(QUADRIC_LENSCOMPONENT, _record(r, zmin, zmax, phimax, tmin, tmax, min(ap, r)))
+    if kind == "cylinder":
+        r = ps.find_float("radius", 1.0)
+        z0, z1 = ps.find_float("zmin", -1.0), ps.find_float("zmax", 1.0)
+        if r <= 0.0 or z0 == z1:
+            return bad("needs radius > 0 and zmin != zmax")
+        return Quadric(QUADRIC_CYLINDER, _record(r, min(z0, z1), max(z0, z1), phimax))
+    if kind == "disk":
+        h, r, ri = ps.find_float("height", 0.0), ps.find_float("radius", 1.0), ps.find_float("innerradius", 0.0)
+        if r <= 0.0 or not (0.0 <= ri < r):
+            return bad("needs radius > innerradius >= 0")
+        return Quadric(QUADRIC_DISK, _record(h, r, ri, phimax))
+    if kind == "cone":
+        r, r2, height = ps.find_float("radius", 1.0), ps.find_float("radius2", 0.0), ps.find_float("height", 1.0)
+        if r2 > r:
+            r, r2 = r2, r  # LuxRender swaps so that the radius shrinks upward
+        if r <= 0.0 or height <= 0.0:
+            return bad("needs radius > 0 and height > 0")
+        if r2 == r:  # a frustum of zero taper is a cylinder
+            return Quadric(QUADRIC_CYLINDER, _record(r, 0.0, height, phimax))
+        h_apex = height if r2 <= 0.0 else r * height / (r - r2)
+        return Quadric(QUADRIC_CONE, _record(r, h_apex, height, phimax))
+    if kind == "paraboloid":
+        r = ps.find_float("radius", 1.0)
+        z0, z1 = ps.find_float("zmin", 0.0), ps.find_float("zmax", 1.0)
+        zmin, zmax = min(z0, z1), max(z0, z1)
+        if r <= 0.0 or zmax <= 0.0 or zmin < 0.0 or zmin == zmax:
+            return bad("needs radius > 0 and 0 <= zmin < zmax")
+        return Quadric(QUADRIC_PARABOLOID, _record(r, zmin, zmax, phimax))
+    if kind == "hyperboloid":
+        p1 = ps.find_point("p1", np.zeros(3))
+        p2 = ps.find_point("p2", np.ones(3))
+        if p1[2] == p2[2]:
+            return bad("p1 and p2 at the same height sweep no surface")
+        a, b, c = hyperboloid_coeffs(np.asarray(p1, float), np.asarray(p2, float))
+        return Quadric(QUADRIC_HYPERBOLOID, _record(a, b, c, p1[2], p2[2], phimax))
+    return None
+
+
+def hyperboloid_coeffs(p1, p2):
+    """(a, b, c) of x^2+y^2 = a z^2 + b z + c for LuxRender's hyperboloid.
+
+    LuxRender (as pbrt) fits ah (x^2+y^2) - ch z^2 = 1 through p2 and
+    p1 + 2k (p2 - p1), for the first k = 1, 2, ... that gives finite values.
+    When no such fit exists (the segment meets the axis, where LuxRender would
+    loop forever) we use the exact surface swept by the line: a cone.
+    """
+    r2 = p2[0] ** 2 + p2[1] ** 2
+    pp = p1.astype(float).copy()
+    for _ in range(16):
+        pp = pp + 2.0 * (p2 - p1)
+        rp = pp[0] ** 2 + pp[1] ** 2
+        det = -rp * p2[2] ** 2 + r2 * pp[2] ** 2
+        if abs(det) > 1e-12 * max(rp * p2[2] ** 2, r2 * pp[2] ** 2, 1e-300):
+            ah = (-p2[2] ** 2 + pp[2] ** 2) / det
+            ch = (rp - r2) / det
+            if math.isfinite(ah) and math.isfinite(ch) and ah != 0.0:
+                return ch / ah, 0.0, 1.0 / ah
+    d = p2 - p1
+    dz = d[2]
+    # L(s) = p1 + s d with s = (z - p1.z)/dz; |L_xy|^2 is quadratic in z
+    dd = d[0] ** 2 + d[1] ** 2
+    pd = p1[0] * d[0] + p1[1] * d[1]
+    pp0 = p1[0] ** 2 + p1[1] ** 2
+    a = dd / dz**2
+    b = 2.0 * pd / dz - 2.0 * dd * p1[2] / dz**2
+    c = pp0 - 2.0 * pd * p1[2] / dz + dd * p1[2] ** 2 / dz**2
+    return a, b, c
+
+
+# -- geometry of a record -------------------------------------------------------
+
+def _hyper_rho2(p, z):
+    return (p[0] * z + p[1]) * z + p[2]
+
+
+def quadric_bounds(qd: Quadric) -> np.ndarray:
+    """Object-space box [[xmin, ymin, zmin], [xmax, ymax, zmax]]."""
+    p = qd.params.astype(np.float64)
+    k = qd.kind
+    if k == QUADRIC_DISK:
+        return np.array([[-p[1], -p[1], p[0]], [p[1], p[1], p[0]]])
+    if k == QUADRIC_CONE:
+        return np.array([[-p[0], -p[0], 0.0], [p[0], p[0], p[2]]])
+    if k == QUADRIC_LENSCOMPONENT:
+        return np.array([[-p[6], -p[6], -p[0]], [p[6], p[6], p[0]]])
+    if k == QUADRIC_HYPERBOLOID:
+        zs = [p[3], p[4]]
+        if p[0] != 0.0 and min(p[3], p[4]) < -p[1] / (2 * p[0]) < max(p[3], p[4]):
+            zs.append(-p[1] / (2 * p[0]))
+        rmax = math.sqrt(max(max(_hyper_rho2(p, z) for z in zs), 0.0))
+        return np.array([[-rmax, -rmax, min(p[3], p[4])], [rmax, rmax, max(p[3], p[4])]])
+    r = p[0]
+    return np.array([[-r, -r, p[1]], [r, r, p[2]]])
+
+
+def quadric_area(qd: Quadric) -> float:
+    """Area of the clipped surface (float64; matches kernels.quadrics.quadric_area)."""
+    p = qd.params.astype(np.float64)
+    k = qd.kind
+    phimax = p[5] if k == QUADRIC_HYPERBOLOID else p[3]
+    r = p[0]
+    if k in (QUADRIC_SPHERE, QUADRIC_CYLINDER):
+        return phimax * r * (p[2] - p[1])
+    if k == QUADRIC_DISK:
+        return 0.5 * phimax * (p[1] ** 2 - p[2] ** 2)
+    if k == QUADRIC_CONE:
+        rc = r * (1.0 - p[2] / p[1])
+        return 0.5 * phimax * (r + rc) * math.hypot(r - rc, p[2])
+    if k == QUADRIC_PARABOLOID:
+        kk = p[2] / r**2
+        a1, a2 = 1 + 4 * kk * p[1], 1 + 4 * kk * p[2]
+        return phimax / (12 * kk**2) * (a2**1.5 - a1**1.5)
+    if k == QUADRIC_LENSCOMPONENT:
+        zc = math.sqrt(max(r * r - p[6] ** 2, 0.0))
+        return 4.0 * math.pi * r * (r - zc)
+    z = np.linspace(p[3], p[4], 2001)
+    g = np.sqrt(np.maximum(_hyper_rho2(p, z) + 0.25 * (2 * p[0] * z + p[1]) ** 2, 0.0))
+    return float(phimax * abs(np.trapezoid(g, z)))
+
+
+def quadric_points(qd: Quadric, u, v) -> np.ndarray:
+    """Surface points at parameters (u, v) (arrays of one shape) -> (..., 3)."""
+    p = qd.params.astype(np.float64)
+    k = qd.kind
+    u, v = np.asarray(u, float), np.asarray(v, float)
+    phi = u * (p[5] if k == QUADRIC_HYPERBOLOID else p[3])
+    if k in (QUADRIC_SPHERE, QUADRIC_LENSCOMPONENT):
+        theta = p[4] + v * (p[5] - p[4])
+        rho, z = p[0] * np.sin(theta), p[0] * np.cos(theta)
+    elif k == QUADRIC_CYLINDER:
+        rho, z = np.full_like(v, p[0]), p[1] + v * (p[2] - p[1])
+    elif k == QUADRIC_DISK:
+        rho, z = p[2] + (1.0 - v) * (p[1] - p[2]), np.full_like(v, p[0])
+    elif k == QUADRIC_CONE:
+        z = v * p[1]
+        rho = p[0] * (1.0 - z / p[1])
+    elif k == QUADRIC_PARABOLOID:
+        z = p[1] + v * (p[2] - p[1])
+        rho = np.sqrt(np.maximum(z * p[0] ** 2 / p[2], 0.0))
+    else:
+        z = p[3] + v * (p[4] - p[3])
+        rho = np.sqrt(np.maximum(_hyper_rho2(p, z), 0.0))
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+
+
+def grid_triangles(nu: int, nv: int) -> np.ndarray:
+    """Triangles of an (nu+1) x (nv+1) vertex grid (index i*(nv+1)+j), wound so that
+    the normal follows dp/du x dp/dv."""
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    a = (i * (nv + 1) + j).ravel()
+    b, c, d = a + (nv + 1), a + (nv + 1) + 1, a + 1
+    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)]).astype(np.int32)
+
+
+def tessellate_quadric(qd: Quadric, nu: int = 48, nv: int = 24):
+    """(positions (N,3) float32, triangles (M,3) int32) in object space, outward-wound."""
+    p = qd.params
+    if qd.kind == QUADRIC_LENSCOMPONENT:
+        # the two caps inside the aperture (what a ray can hit)
+        tc = math.asin(min(p[6] / p[0], 1.0))
+        parts = []
+        for lo, hi in ((0.0, tc), (math.pi - tc, math.pi)):
+            sub = Quadric(QUADRIC_SPHERE, _record(p[0], 0, 0, 2 * math.pi, lo, hi))
+            parts.append(tessellate_quadric(sub, nu, max(nv // 2, 2)))
+        pos = np.concatenate([parts[0][0], parts[1][0]])
+        tri = np.concatenate([parts[0][1], parts[1][1] + len(parts[0][0])])
+        return pos, tri
+    vmax = p[2] / p[1] if qd.kind == QUADRIC_CONE else 1.0
+    u, v = np.meshgrid(np.linspace(0, 1, nu + 1), np.linspace(0, vmax, nv + 1), indexing="ij")
+    pos = quadric_points(qd, u.ravel(), v.ravel()).astype(np.float32)
+    return pos, grid_triangles(nu, nv)  # wound along dp/du x dp/dv, like the device normal
