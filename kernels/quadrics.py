@@ -235,8 +235,10 @@ def quadric_normal(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp
 def hyperboloid_density(params: wp.array2d(dtype=float), q: int, z: float) -> float:
     """dA / (dz dphi) of x^2+y^2 = Q(z): sqrt(Q + Q'^2/4)."""
     qz = (params[q, 0] * z + params[q, 1]) * z + params[q, 2]
+    if qz < 0.0:
+        return 0.0  # no surface at this height (LuxRender's fit can give two sheets)
     dq = 2.0 * params[q, 0] * z + params[q, 1]
-    return wp.sqrt(wp.max(qz + 0.25 * dq * dq, 0.0))
+    return wp.sqrt(qz + 0.25 * dq * dq)
 
 
 @wp.func
@@ -269,7 +271,7 @@ def quadric_area(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
     # hyperboloid: Simpson's rule over z
     z1 = params[q, 3]
     z2 = params[q, 4]
-    n = int(64)
+    n = int(256)
     h = (z2 - z1) / float(n)
     s = hyperboloid_density(params, q, z1) + hyperboloid_density(params, q, z2)
     for i in range(1, n):
@@ -285,7 +287,8 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
     """A point on the clipped surface from two uniform numbers in [0, 1).
 
     Uniform by area (pdf_area = 1/area) for every kind but the hyperboloid, which is
-    drawn uniform in (z, phi) and reports its true area density. Note: LuxRender 0.8
+    drawn uniform in (z, phi) and reports its true area density (0 where a two-sheet
+    fit leaves no surface at that z: discard such a sample). Note: LuxRender 0.8
     samples the *unclipped* quadric; luxwarp samples the part that is hit.
     """
     s = QuadricSample()
@@ -341,8 +344,10 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
         s.u = uvh[1]
         s.v = uvh[2]
     if kind == QUADRIC_HYPERBOLOID:
-        s.pdf_area = 1.0 / wp.max(phimax * wp.abs(params[q, 4] - params[q, 3]) *
-                                  hyperboloid_density(params, q, z), 1.0e-30)
+        g = hyperboloid_density(params, q, z)
+        s.pdf_area = 0.0  # 0: no surface at this z, discard the sample
+        if g > 0.0:
+            s.pdf_area = 1.0 / (phimax * wp.abs(params[q, 4] - params[q, 3]) * g)
     else:
         s.pdf_area = 1.0 / quadric_area(kind, params, q)
     return s

@@ -184,7 +184,8 @@ def quadric_area(qd: Quadric) -> float:
         zc = math.sqrt(max(r * r - p[6] ** 2, 0.0))
         return 4.0 * math.pi * r * (r - zc)
     z = np.linspace(p[3], p[4], 2001)
-    g = np.sqrt(np.maximum(_hyper_rho2(p, z) + 0.25 * (2 * p[0] * z + p[1]) ** 2, 0.0))
+    rho2 = _hyper_rho2(p, z)
+    g = np.where(rho2 >= 0.0, np.sqrt(np.maximum(rho2 + 0.25 * (2 * p[0] * z + p[1]) ** 2, 0.0)), 0.0)
     return float(phimax * abs(np.trapezoid(g, z)))
 
 
