@@ -1,0 +1,168 @@
+"""Tokenizer for .lxs scene text: bytes in, `Token`s (kind, value, FileLoc) out.
+
+Follows LuxRender 0.8's lexer (`core/luxlex.l`): `#` comments, strings with
+its escapes (`\\ddd` is *decimal*), numbers with optional sign/exponent,
+brackets, keywords; any other character is warned about and skipped.
+Bracketed runs of plain numbers (the bulk of an exported mesh) are found
+with one `find("]")` and converted in one NumPy call into an ARRAY token;
+anything unusual in the span falls back to the exact per-token path.
+Include splicing is done one level up, in `luxwarp.lxs.parser.Lexer`.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import Diagnostics, FileLoc
+
+# token kinds
+STRING, NUMBER, LBRACKET, RBRACKET, IDENT, ARRAY, EOF = (
+    "string", "number", "[", "]", "identifier", "array", "end of file")
+
+MAX_STRING = 1023  # LuxRender 0.8's lexer buffer
+MAX_ILLEGAL_REPORTS = 20  # per file; binary garbage would otherwise flood the output
+
+
+class Token(NamedTuple):
+    kind: str
+    value: object  # str, float, np.ndarray (ARRAY) or None
+    loc: FileLoc
+    raw: bytes = b""  # STRING: the bytes between the quotes, unescaped (Include names)
+
+
+_SKIP = re.compile(rb"(?:[ \t\r\f\v]+|#[^\n]*|\n)*")
+_NUMBER = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_IDENT = re.compile(rb"[A-Za-z_][A-Za-z0-9_]*")
+_STRING = re.compile(rb'"((?:[^"\\]|\\.)*)"', re.DOTALL)
+_ESCAPE = re.compile(rb"\\([0-9]{3}|.)|\n", re.DOTALL)
+_ESCAPES = {b"n": b"\n", b"t": b"\t", b"r": b"\r", b"b": b"\b", b"f": b"\f",
+            b"\n": b""}  # backslash-newline: line continuation
+_NUM_CHARS = b"0123456789eE+-. \t\r\n"
+_FLOAT_MARKS = (b".", b"e", b"E")
+_START = {}
+for _c in b"0123456789+-.":
+    _START[_c] = NUMBER
+for _c in b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_":
+    _START[_c] = IDENT
+_START[ord('"')] = STRING
+_START[ord("[")] = LBRACKET
+_START[ord("]")] = RBRACKET
+
+
+def decode(raw: bytes) -> str:
+    """Scene text is ASCII in practice; accept UTF-8, else read bytes as latin-1."""
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")
+
+
+def fast_numbers(span: bytes):
+    """The numbers of a bracket's contents, or None unless it holds nothing
+    but plain numbers and whitespace that NumPy reads exactly as the lexer would."""
+    if span.translate(None, _NUM_CHARS) or not span.strip():
+        return None
+    try:
+        if not any(m in span for m in _FLOAT_MARKS):
+            # integer runs (mesh indices) parse ~8x faster than floats
+            return np.fromstring(span, dtype=np.int64, sep=" ").astype(np.float64)
+        return np.fromstring(span, dtype=np.float64, sep=" ")
+    except ValueError:  # e.g. "1-2" or a lone "-": let the exact path decide
+        return None
+
+
+def tokenize(data: bytes, path: str, diagnostics: Diagnostics):
+    """Yield the tokens of one file's bytes, ending with an EOF token."""
+    pos, n = 0, len(data)
+    line, line_start = 1, 0
+    illegal = 0
+    skip, start_of = _SKIP.match, _START.get
+    while True:
+        m = skip(data, pos)
+        end = m.end()
+        if end != pos:
+            nl = data.count(b"\n", pos, end)
+            if nl:
+                line += nl
+                line_start = data.rfind(b"\n", pos, end) + 1
+            pos = end
+        if pos >= n:
+            yield Token(EOF, None, FileLoc(path, line, pos - line_start + 1))
+            return
+        loc = FileLoc(path, line, pos - line_start + 1)
+        kind = start_of(data[pos])
+        if kind is NUMBER:
+            m = _NUMBER.match(data, pos)
+            if m is not None:
+                pos = m.end()
+                yield Token(NUMBER, float(m.group()), loc)
+                continue
+            kind = None  # a lone sign or dot
+        elif kind is IDENT:
+            m = _IDENT.match(data, pos)
+            pos = m.end()
+            yield Token(IDENT, m.group().decode("ascii"), loc)
+            continue
+        elif kind is LBRACKET:
+            close = data.find(b"]", pos + 1)
+            values = fast_numbers(data[pos + 1:close]) if close > 0 else None
+            if values is not None:
+                nl = data.count(b"\n", pos, close)
+                if nl:
+                    line += nl
+                    line_start = data.rfind(b"\n", pos, close) + 1
+                pos = close + 1
+                yield Token(ARRAY, values, loc)
+                continue
+            pos += 1
+            yield Token(LBRACKET, None, loc)
+            continue
+        elif kind is RBRACKET:
+            pos += 1
+            yield Token(RBRACKET, None, loc)
+            continue
+        elif kind is STRING:
+            m = _STRING.match(data, pos)
+            if m is None:
+                diagnostics.error(loc, "unterminated string")
+                pos = n
+                continue
+            raw = m.group(1)
+            value = _unescape(raw, loc, diagnostics)
+            nl = raw.count(b"\n")
+            if nl:
+                line += nl
+                line_start = data.rfind(b"\n", pos, m.end()) + 1
+            pos = m.end()
+            yield Token(STRING, value, loc, raw)
+            continue
+        # anything else: LuxRender logs "Illegal character" and skips it
+        illegal += 1
+        if illegal <= MAX_ILLEGAL_REPORTS:
+            ch = data[pos:pos + 1]
+            shown = ch.decode("ascii") if 32 < data[pos] < 127 else f"\\x{data[pos]:02x}"
+            diagnostics.warning(loc, f"illegal character '{shown}' skipped")
+            if illegal == MAX_ILLEGAL_REPORTS:
+                diagnostics.warning(loc, "further illegal characters in this file are not reported")
+        pos += 1
+
+
+def _unescape(raw: bytes, loc: FileLoc, diagnostics: Diagnostics) -> str:
+    if b"\\" in raw or b"\n" in raw:
+        def replace(m):
+            esc = m.group(1)
+            if esc is None:  # a raw newline inside a string
+                diagnostics.warning(loc, "unterminated string: newline inside a string is dropped")
+                return b""
+            if len(esc) == 3:  # \ddd: decimal, mod 256 (0.8 quirk)
+                return bytes([int(esc) % 256])
+            return _ESCAPES.get(esc, esc)
+
+        raw = _ESCAPE.sub(replace, raw)
+    if len(raw) > MAX_STRING:
+        diagnostics.warning(loc, f"string of {len(raw)} characters (LuxRender 0.8 truncates "
+                                 f"strings to {MAX_STRING})")
+    return decode(raw)

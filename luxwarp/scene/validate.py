@@ -1,0 +1,162 @@
+"""Checks that need a whole built description: mesh index ranges and counts,
+referenced PLY files (missing, corrupt, truncated), film resolution.
+
+In: a `SceneDescription` and the `Diagnostics`; out: errors and warnings with
+the location of the offending statement or parameter, plus `triangle_count`
+for `--check`'s summary (cached per PLY file, so files are read once).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+_PLY_TRIANGLES = {}  # (realpath, mtime, size) -> triangle count
+
+
+def resolve_asset(base_dir: str, name: str) -> str | None:
+    """A referenced file as LuxRender finds it (core.md 1.3): the path relative to
+    the main scene's folder, else its bare file name in that folder; None if absent."""
+    path = name if os.path.isabs(name) else os.path.join(base_dir, name)
+    if os.path.isfile(path):
+        return path
+    bare = os.path.join(base_dir, os.path.basename(name.replace("\\", "/")))
+    return bare if os.path.isfile(bare) else None
+
+
+def validate_description(desc, diagnostics) -> None:
+    for shape in _all_shapes(desc):
+        check = _SHAPE_CHECKS.get(shape.type)
+        if check is not None:
+            check(shape, desc, diagnostics)
+    _check_film(desc.film, diagnostics)
+
+
+def _all_shapes(desc):
+    yield from desc.shapes
+    for obj in desc.objects.values():
+        yield from obj.shapes
+    yield from (p for p in desc.portals if p not in desc.shapes)
+
+
+def _check_film(film, diagnostics) -> None:
+    if film is None:
+        return
+    for name in ("xresolution", "yresolution"):
+        p = film.params.params.get(("integer", name))
+        if p is not None and len(p.values) == 1 and int(p.values[0]) <= 0:
+            diagnostics.error(p.loc, f'film "{name}" must be positive, got {int(p.values[0])}')
+
+
+# -- meshes ---------------------------------------------------------------------------
+def _check_indices(shape, param_name, group, nverts, diagnostics):
+    p = shape.params.params.get(("integer", param_name))
+    if p is None:
+        return None
+    idx = np.asarray(p.values)
+    if len(idx) % group:
+        diagnostics.error(p.loc, f'{shape.type}: "integer {param_name}" has {len(idx)} values, '
+                                 f"not a multiple of {group}")
+    if nverts is not None and len(idx):
+        lo, hi = idx.min(), idx.max()
+        if lo < 0 or hi >= nverts:
+            bad = int(lo if lo < 0 else hi)
+            diagnostics.error(p.loc, f'{shape.type}: vertex index {bad} in "{param_name}" is out of range '
+                                     f"(the mesh has {nverts} vertices)")
+    return len(idx) // group
+
+
+def _vertex_count(shape, diagnostics):
+    p = shape.params.params.get(("point", "P"))
+    if p is None:
+        diagnostics.error(shape.loc, f'{shape.type}: missing vertex positions "point P"')
+        return None
+    if len(p.values) % 3:
+        diagnostics.warning(p.loc, f'{shape.type}: "point P" has {len(p.values)} numbers, not a multiple '
+                                   "of 3 (the extra ones are ignored)")
+    nverts = len(p.values) // 3
+    normals = shape.params.params.get(("normal", "N"))
+    if normals is not None and len(normals.values) // 3 != nverts:
+        diagnostics.warning(normals.loc, f'{shape.type}: {len(normals.values) // 3} normals for {nverts} '
+                                         "vertices; the normals are ignored (as in LuxRender 0.8)")
+    for uv_name in ("uv", "st"):
+        uv = shape.params.params.get(("float", uv_name))
+        if uv is not None and len(uv.values) != 2 * nverts:
+            diagnostics.warning(uv.loc, f'{shape.type}: "float {uv_name}" has {len(uv.values)} values for '
+                                        f"{nverts} vertices (expected {2 * nverts}); ignored")
+    return nverts
+
+
+def _check_trianglemesh(shape, desc, diagnostics):
+    nverts = _vertex_count(shape, diagnostics)
+    if ("integer", "indices") not in shape.params.params and shape.type == "trianglemesh":
+        diagnostics.error(shape.loc, 'trianglemesh: missing vertex indices "integer indices"')
+    _check_indices(shape, "indices", 3, nverts, diagnostics)
+
+
+def _check_mesh(shape, desc, diagnostics):
+    nverts = _vertex_count(shape, diagnostics)
+    tris = _check_indices(shape, "triindices", 3, nverts, diagnostics)
+    quads = _check_indices(shape, "quadindices", 4, nverts, diagnostics)
+    if tris is None and quads is None:
+        diagnostics.error(shape.loc, 'mesh: needs "integer triindices" or "integer quadindices"')
+
+
+def _check_loopsubdiv(shape, desc, diagnostics):
+    nverts = _vertex_count(shape, diagnostics)
+    _check_indices(shape, "indices", 3, nverts, diagnostics)
+
+
+def _check_plymesh(shape, desc, diagnostics):
+    p = shape.params.params.get(("string", "filename"))
+    if p is None:
+        diagnostics.error(shape.loc, 'plymesh: missing "string filename"')
+        return
+    name = p.values[0]
+    path = resolve_asset(desc.base_dir, name)
+    if path is None:
+        diagnostics.error(p.loc, f'plymesh: PLY file "{name}" not found '
+                                 f"(looked in {os.path.join(desc.base_dir, name)})")
+        return
+    try:
+        ply_triangles(path)
+    except ImportError:  # the PLY reader is not installed yet: existence is all we can check
+        return
+    except Exception as exc:  # PlyError (a bad file), or anything plyfile raises on garbage
+        message = str(exc) or type(exc).__name__
+        diagnostics.error(p.loc, f'plymesh: cannot use "{name}": {message}')
+
+
+_SHAPE_CHECKS = {"trianglemesh": _check_trianglemesh, "mesh": _check_mesh,
+                 "loopsubdiv": _check_loopsubdiv, "plymesh": _check_plymesh}
+
+
+def ply_triangles(path: str) -> int:
+    """Triangles of a PLY file (after quad splitting); reads it once per version."""
+    from ..geometry.ply import read_ply
+
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_mtime_ns, st.st_size)
+    if key not in _PLY_TRIANGLES:
+        _PLY_TRIANGLES[key] = int(len(read_ply(path).faces))
+    return _PLY_TRIANGLES[key]
+
+
+def triangle_count(shape, base_dir: str) -> int:
+    """Triangles a shape contributes, from its parameters (PLY: its faces); 0 for quadrics."""
+    params = shape.params.params
+    if shape.type in ("trianglemesh", "loopsubdiv"):
+        p = params.get(("integer", "indices"))
+        return len(p.values) // 3 if p is not None else 0
+    if shape.type == "mesh":
+        tri, quad = params.get(("integer", "triindices")), params.get(("integer", "quadindices"))
+        return (len(tri.values) // 3 if tri else 0) + 2 * (len(quad.values) // 4 if quad else 0)
+    if shape.type == "plymesh":
+        p = params.get(("string", "filename"))
+        path = resolve_asset(base_dir, p.values[0]) if p is not None else None
+        try:
+            return ply_triangles(path) if path else 0
+        except Exception:  # noqa: BLE001 - already reported by validate_description
+            return 0
+    return 0
