@@ -1,0 +1,202 @@
+"""The device film: a FilmDevice struct of accumulation buffers, and the @wp.func
+calls integrators use to deposit contributions (XYZ, alpha, depth) at continuous
+raster positions. Output: raw weighted sums, read and tone-mapped on the host
+(luxwarp.film). Buffers are indexed [light group, crop row, crop column].
+
+film_add_sample: 0.8's filtered per-pixel buffer (per-sample normalised weights
+over the whole footprint, positions quantised to 1/res pixel, fact sheet §4.3).
+film_splat / film_splat_filtered: the per-screen buffer (light tracing, MLT),
+read out as sum * pixels / samples. Rejection on the device: non-finite or
+negative values, and the max-luminance warm-up rule (§4.5); the
+outlierrejection_k density test is not done (the host warns).
+"""
+
+import warp as wp
+
+wp.set_module_options({"enable_backward": False})
+
+REJECT_NONE = wp.constant(0)
+REJECT_WARMUP_MAX_Y = wp.constant(1)
+
+
+@wp.struct
+class FilmDevice:
+    xyza: wp.array3d(dtype=wp.vec4)  # per-pixel buffer: sum f*v*(X, Y, Z, alpha)
+    weight: wp.array3d(dtype=float)  # per-pixel buffer: sum f*v
+    screen_xyza: wp.array3d(dtype=wp.vec4)  # per-screen buffer (splats)
+    screen_weight: wp.array3d(dtype=float)
+    zsum: wp.array2d(dtype=float)  # depth sum / count of the sample's own pixel
+    zcount: wp.array2d(dtype=float)
+    samples: wp.array(dtype=wp.int64)  # per group, from film_count_samples
+    filter_weights: wp.array2d(dtype=float)  # f(|dy|/res, |dx|/res)
+    filter_inv_sum: wp.array2d(dtype=float)  # 1 / footprint sum per sub-pixel (sy, sx)
+    filter_res: int
+    filter_lim_x: int  # floor(w_x * res)
+    filter_lim_y: int
+    filter_reach_x: int  # ceil(w_x) + 1: footprint search range in pixels
+    filter_reach_y: int
+    x_start: int  # crop window origin in raster pixels
+    y_start: int
+    width: int  # crop pixel counts
+    height: int
+    groups: int
+    use_zbuf: int
+    premultiply_alpha: int
+    reject_mode: int
+    reject_warmup: int  # contributions watched before the max-Y rule starts
+    reject_count: wp.array(dtype=int)  # contributions seen so far (shared by a Film's device films)
+    reject_max_y: wp.array(dtype=float)  # brightest Y seen during the warm-up
+
+
+@wp.func
+def _finite(v: float) -> int:
+    if wp.isnan(v) or wp.isinf(v):
+        return 0
+    return 1
+
+
+@wp.func
+def film_accept(film: FilmDevice, xyz: wp.vec3, alpha: float, weight: float) -> int:
+    """1 if a contribution survives 0.8's checks (bad values, max-Y warm-up rule)."""
+    y = xyz[1]
+    if _finite(xyz[0]) == 0 or _finite(y) == 0 or _finite(xyz[2]) == 0:
+        return 0
+    if _finite(alpha) == 0 or _finite(weight) == 0:
+        return 0
+    if y < 0.0 or alpha < 0.0 or weight < 0.0:
+        return 0
+    if film.reject_mode == REJECT_WARMUP_MAX_Y:
+        if film.reject_count[0] < film.reject_warmup:
+            seen = wp.atomic_add(film.reject_count, 0, 1)
+            if seen < film.reject_warmup:
+                wp.atomic_max(film.reject_max_y, 0, y)
+                return 1
+        if y > film.reject_max_y[0]:
+            return 0
+    return 1
+
+
+@wp.func
+def _floor_div(q: int, res: int) -> wp.vec2i:
+    """(q // res, q mod res) with floor semantics for negative q."""
+    p = q / res
+    s = q - p * res
+    if s < 0:
+        s = s + res
+        p = p - 1
+    return wp.vec2i(p, s)
+
+
+@wp.func
+def _deposit_filtered(film: FilmDevice, group: int, x: float, y: float, value: wp.vec4,
+                      weight: float, screen: int):
+    res = film.filter_res
+    qx = _floor_div(int(wp.floor(x * float(res) + 0.5)), res)
+    qy = _floor_div(int(wp.floor(y * float(res) + 0.5)), res)
+    norm = film.filter_inv_sum[qy[1], qx[1]] * weight
+    half = res / 2
+    for j in range(-film.filter_reach_y, film.filter_reach_y + 1):
+        dy = j * res + half - qy[1]
+        row = qy[0] + j - film.y_start
+        if wp.abs(dy) <= film.filter_lim_y and row >= 0 and row < film.height:
+            for i in range(-film.filter_reach_x, film.filter_reach_x + 1):
+                dx = i * res + half - qx[1]
+                col = qx[0] + i - film.x_start
+                if wp.abs(dx) <= film.filter_lim_x and col >= 0 and col < film.width:
+                    f = film.filter_weights[wp.abs(dy), wp.abs(dx)] * norm
+                    if screen == 0:
+                        wp.atomic_add(film.xyza, group, row, col, value * f)
+                        wp.atomic_add(film.weight, group, row, col, f)
+                    else:
+                        wp.atomic_add(film.screen_xyza, group, row, col, value * f)
+                        wp.atomic_add(film.screen_weight, group, row, col, f)
+
+
+@wp.func
+def _depth(film: FilmDevice, x: float, y: float, z: float):
+    if film.use_zbuf != 0 and z > 0.0 and _finite(z) != 0:
+        row = int(wp.floor(y)) - film.y_start
+        col = int(wp.floor(x)) - film.x_start
+        if row >= 0 and row < film.height and col >= 0 and col < film.width:
+            wp.atomic_add(film.zsum, row, col, z)
+            wp.atomic_add(film.zcount, row, col, 1.0)
+
+
+@wp.func
+def _value(film: FilmDevice, xyz: wp.vec3, alpha: float) -> wp.vec4:
+    if film.premultiply_alpha != 0:
+        return wp.vec4(xyz[0] * alpha, xyz[1] * alpha, xyz[2] * alpha, alpha)
+    return wp.vec4(xyz[0], xyz[1], xyz[2], alpha)
+
+
+@wp.func
+def film_add_sample_weighted(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
+                             alpha: float, z: float, weight: float):
+    """An eye-path contribution with sampler weight v (MLT/ERPT); raster coordinates."""
+    if film_accept(film, xyz, alpha, weight) == 0:
+        return
+    _deposit_filtered(film, group, x, y, _value(film, xyz, alpha), weight, 0)
+    _depth(film, x, y, z)
+
+
+@wp.func
+def film_add_sample(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
+                    alpha: float, z: float):
+    """An eye-path contribution (weight 1) at raster (x, y); z = camera depth, 0 = none."""
+    film_add_sample_weighted(film, group, x, y, xyz, alpha, z, 1.0)
+
+
+@wp.func
+def film_splat_filtered(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
+                        weight: float):
+    """A light-path contribution into the per-screen buffer, filtered as 0.8 does."""
+    if film_accept(film, xyz, 1.0, weight) == 0:
+        return
+    _deposit_filtered(film, group, x, y, _value(film, xyz, 1.0), weight, 1)
+
+
+@wp.func
+def film_splat(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3, weight: float):
+    """An unfiltered light-path contribution: the one pixel containing (x, y)."""
+    if film_accept(film, xyz, 1.0, weight) == 0:
+        return
+    row = int(wp.floor(y)) - film.y_start
+    col = int(wp.floor(x)) - film.x_start
+    if row >= 0 and row < film.height and col >= 0 and col < film.width:
+        wp.atomic_add(film.screen_xyza, group, row, col, _value(film, xyz, 1.0) * weight)
+        wp.atomic_add(film.screen_weight, group, row, col, weight)
+
+
+@wp.func
+def film_count_samples(film: FilmDevice, group: int, n: int):
+    """Count n samples for a group (haltspp, per-screen normalisation)."""
+    wp.atomic_add(film.samples, group, wp.int64(n))
+
+
+@wp.kernel
+def clear_film(film: FilmDevice):
+    g, row, col = wp.tid()
+    film.xyza[g, row, col] = wp.vec4(0.0)
+    film.weight[g, row, col] = 0.0
+    film.screen_xyza[g, row, col] = wp.vec4(0.0)
+    film.screen_weight[g, row, col] = 0.0
+    if g == 0 and film.use_zbuf != 0:
+        film.zsum[row, col] = 0.0
+        film.zcount[row, col] = 0.0
+    if row == 0 and col == 0:
+        film.samples[g] = wp.int64(0)
+
+
+@wp.kernel
+def add_samples_at(film: FilmDevice, group: int, xs: wp.array(dtype=float), ys: wp.array(dtype=float),
+                   xyz: wp.array(dtype=wp.vec3), alpha: wp.array(dtype=float), z: wp.array(dtype=float),
+                   weight: wp.array(dtype=float), mode: int):
+    """Deposit a list of contributions (tests, host-made splats): mode 0 add_sample,
+    1 splat_filtered, 2 splat (unfiltered)."""
+    i = wp.tid()
+    if mode == 0:
+        film_add_sample_weighted(film, group, xs[i], ys[i], xyz[i], alpha[i], z[i], weight[i])
+    elif mode == 1:
+        film_splat_filtered(film, group, xs[i], ys[i], xyz[i], weight[i])
+    else:
+        film_splat(film, group, xs[i], ys[i], xyz[i], weight[i])
