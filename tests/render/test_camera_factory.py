@@ -1,0 +1,142 @@
+"""make_camera on the host: 0.8 defaults and clamps, screen windows, warnings for what 0.8
+ignores or lacks, the motion decomposition, and autofocus (0.8's off-centre target)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from luxwarp.lxs.errors import Diagnostics, FileLoc
+from luxwarp.lxs.params import Param, ParamSet
+from luxwarp.render.camera import (autofocus_distance, autofocus_raster, decompose, default_screen_window,
+                                   make_camera, pinhole_ray, wants_autofocus)
+from luxwarp.scene.description import Camera
+
+
+def look_at(eye, target, up):
+    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
+    d = (target - eye) / np.linalg.norm(target - eye)
+    r = np.cross(d, up)
+    r /= np.linalg.norm(r)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, np.cross(r, d), d, eye
+    return m
+
+
+def camera(type_="perspective", world_from_camera=None, **params):
+    ps = ParamSet()
+    for name, value in params.items():
+        if isinstance(value, str):
+            ps.add(Param("string", name, [value], FileLoc("t")))
+        elif isinstance(value, bool):
+            ps.add(Param("bool", name, ["true" if value else "false"], FileLoc("t")))
+        elif isinstance(value, int):
+            ps.add(Param("integer", name, np.array([value], float), FileLoc("t")))
+        else:
+            ps.add(Param("float", name, np.atleast_1d(np.asarray(value, float)), FileLoc("t")))
+    return Camera("camera", type_, ps, FileLoc("t"), world_from_camera=np.eye(4) if world_from_camera is None
+                  else world_from_camera)
+
+
+def test_default_screen_window_puts_the_shorter_side_on_unit_range():
+    assert default_screen_window(2.0) == (-2.0, 2.0, -1.0, 1.0)
+    assert default_screen_window(0.5) == (-1.0, 1.0, -2.0, 2.0)
+    assert default_screen_window(1.0) == (-1.0, 1.0, -1.0, 1.0)
+
+
+def test_defaults_match_0_8():
+    cam = make_camera(None, 800, 600)
+    assert cam.type == 0 and cam.tan_half_fov == pytest.approx(1.0)
+    assert cam.hither == pytest.approx(1e-3) and cam.yon == pytest.approx(1e30, rel=1e-6)
+    assert cam.lens_radius == 0.0 and cam.focal_distance == pytest.approx(1e30, rel=1e-6)
+    assert cam.blades == 0 and cam.power == 3.0 and cam.distribution == 0
+    assert (cam.shutter_open, cam.shutter_close, cam.motion) == (0.0, 1.0, 0)
+    np.testing.assert_allclose(list(cam.screen), [-800 / 600, 800 / 600, -1, 1], rtol=1e-6)
+
+
+def test_clip_clamps():
+    cam = make_camera(camera(hither=1e-6, yon=1e-5), 10, 10)
+    assert cam.hither == pytest.approx(1e-4) and cam.yon == pytest.approx(1e-4)  # yon >= hither
+    cam = make_camera(camera("realistic", hither=1e-6), 10, 10, Diagnostics())
+    assert cam.hither == pytest.approx(1e-6)  # realistic: no clamp
+
+
+def test_screenwindow_needs_four_values():
+    diag = Diagnostics()
+    cam = make_camera(camera(screenwindow=[0.0, 1.0, 0.0]), 20, 10, diag)
+    np.testing.assert_allclose(list(cam.screen), [-2, 2, -1, 1])
+    assert any("screenwindow" in w.message for w in diag.warnings)
+
+
+@pytest.mark.parametrize("type_,params,word", [
+    ("orthographic", {"lensradius": 0.2}, "lensradius"),
+    ("perspective", {"distribution": "triangular", "blades": 5}, "distribution"),
+    ("perspective", {"shutterdistribution": "box"}, "shutterdistribution"),
+    ("fisheye", {}, "unknown camera"),
+    ("realistic", {}, "black"),
+])
+def test_warnings(type_, params, word):
+    diag = Diagnostics()
+    cam = make_camera(camera(type_, **params), 10, 10, diag)
+    assert any(word in w.message for w in diag.warnings), [str(w) for w in diag.warnings]
+    assert cam.lens_radius == 0.0 or type_ == "perspective"
+
+
+def test_no_warnings_for_a_plain_camera():
+    diag = Diagnostics()
+    make_camera(camera(fov=35.0, lensradius=0.01, focaldistance=4.0, blades=6), 640, 480, diag)
+    assert diag.items == []
+
+
+@pytest.mark.parametrize("m", [
+    look_at([1, 2, 3], [0, 0, 0], [0, 0, 1]),  # det -1
+    np.array([[2.0, 0.3, 0, 1], [0, 1.5, 0, 2], [0.1, 0, 0.7, -3], [0, 0, 0, 1]]),
+])
+def test_decompose_round_trips(m):
+    t, q, s = decompose(m)
+    x, y, z, w = q
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    np.testing.assert_allclose(r @ s, m[:3, :3], atol=1e-9)
+    np.testing.assert_allclose(t, m[:3, 3])
+    np.testing.assert_allclose(s, s.T, atol=1e-9)  # polar: R proper, S symmetric
+    assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+def test_autofocus_targets_0_8s_off_centre_point():
+    # a plane y = 0 seen from y = -10; Mitchell extent [-2, 202) x [-2, 102) of a 200x100 film
+    c = camera(world_from_camera=look_at([0, -10, 0], [0, 0, 0], [0, 0, 1]), lensradius=0.1, autofocus=True)
+    assert wants_autofocus(c) and not wants_autofocus(camera())
+    cam = make_camera(c, 200, 100)
+    extent = (-2, 202, -2, 102)
+    assert autofocus_raster(extent) == (102.0, 52.0)  # not (100, 50): 0.8 ignores the start offset
+    seen = []
+
+    def trace(o, d, tmin, tmax):
+        seen.append((o, d, tmin))
+        return -o[1] / d[1]
+
+    dist = autofocus_distance(cam, extent, trace)
+    o, d, tmin = seen[0]
+    sx, sy = -2 + 102 / 200 * 4, 1 - 52 / 100 * 2  # screen point of raster (102, 52)
+    want = np.array([sx, 1.0, sy]) / math.sqrt(sx * sx + 1 + sy * sy)
+    np.testing.assert_allclose(d, want, atol=1e-12)
+    assert dist == pytest.approx(10.0 / want[1] - 1e-3 / want[1])
+    focused = make_camera(c, 200, 100, focal_distance=dist)
+    assert focused.focal_distance == pytest.approx(dist)
+
+
+def test_autofocus_miss_warns_and_keeps_the_value():
+    diag = Diagnostics()
+    cam = make_camera(camera(lensradius=0.1, autofocus=True, focaldistance=3.0), 10, 10)
+    assert autofocus_distance(cam, (0, 10, 0, 10), lambda *a: None, diag) is None
+    assert any("autofocus" in w.message for w in diag.warnings)
+
+
+def test_host_pinhole_ray_is_the_centre_ray():
+    cam = make_camera(camera(world_from_camera=look_at([1, 2, 3], [4, 6, 3], [0, 0, 1]), hither=0.5), 64, 48)
+    o, d, tmin, tmax = pinhole_ray(cam, 32, 24)
+    np.testing.assert_allclose(o, [1, 2, 3])
+    np.testing.assert_allclose(d, [0.6, 0.8, 0], atol=1e-7)
+    assert tmin == pytest.approx(0.5)
