@@ -189,7 +189,7 @@ def _set_lens(cam, camera, type_name, diag, focal_distance):
     cam.focal_distance = fd if fd > 0.0 else 1e30
     cam.blades = int(blades)
     cam.distribution = LENS_DISTRIBUTIONS[dist_name]
-    cam.power = float(power) if power != 0 else 1.0
+    cam.power = float(power)  # 0 is kept: the exponential radii then clamp to 1 (or 0) as in 0.8
     cam.cos_half_blade = math.cos(math.pi / blades) if blades >= 3 else 1.0
 
 
@@ -227,7 +227,11 @@ def _set_shutter_and_motion(cam, camera, diag):
 # -- autofocus -------------------------------------------------------------------------------
 
 def wants_autofocus(camera) -> bool:
-    return camera is not None and camera.type == "perspective" and bool(_value(camera, "autofocus", "bool", False))
+    """True for a perspective camera with `autofocus` on and a lens (without one the focal
+    distance changes nothing, so the driver may skip the ray)."""
+    if camera is None or camera.type != "perspective" or not _value(camera, "autofocus", "bool", False):
+        return False
+    return _value(camera, "lensradius", "float", 0.0) > 0.0
 
 
 def autofocus_raster(sample_extent) -> tuple:
@@ -239,6 +243,10 @@ def autofocus_raster(sample_extent) -> tuple:
 
 def pinhole_ray(cam, raster_x: float, raster_y: float):
     """Host copy of the perspective pinhole ray (static camera): (o, d, tmin, tmax), world."""
+    return _pinhole_ray(cam, raster_x, raster_y)[:4]
+
+
+def _pinhole_ray(cam, raster_x, raster_y):
     x0, x1, y0, y1 = (float(v) for v in cam.screen)
     sx = x0 + raster_x / cam.xres * (x1 - x0)
     sy = y1 - raster_y / cam.yres * (y1 - y0)
@@ -247,17 +255,29 @@ def pinhole_ray(cam, raster_x: float, raster_y: float):
     m = np.array(cam.world_from_camera, dtype=np.float64).reshape(4, 4)
     dw = m[:3, :3] @ d
     scale = np.linalg.norm(dw)
-    return m[:3, 3].copy(), dw / scale, cam.hither / d[2] * scale, cam.yon / d[2] * scale
+    return m[:3, 3].copy(), dw / scale, cam.hither / d[2] * scale, cam.yon / d[2] * scale, scale
 
 
 def autofocus_distance(cam, sample_extent, trace_fn, diagnostics: Diagnostics | None = None, loc=None):
     """Focal distance from one ray at `autofocus_raster(sample_extent)`: the hit distance
     from the ray's hither-plane point. `trace_fn(o, d, tmin, tmax) -> t or None` (world
     space, t along the unit d). On a miss: warning, returns None (keep the file's value)."""
-    o, d, tmin, tmax = pinhole_ray(cam, *autofocus_raster(sample_extent))
+    o, d, tmin, tmax, scale = _pinhole_ray(cam, *autofocus_raster(sample_extent))
     t = trace_fn(o, d, tmin, tmax)
     if t is None or not (tmin <= t <= tmax):
         if diagnostics is not None:
             diagnostics.warning(loc, "autofocus: the centre ray hits nothing; keeping focaldistance")
         return None
-    return float(t - tmin)
+    return float(t - tmin) / scale  # camera units, like focaldistance
+
+
+def apply_autofocus(cam, camera, sample_extent, trace_fn, diagnostics: Diagnostics | None = None) -> bool:
+    """If `camera` asks for autofocus (and has a lens), set cam.focal_distance from
+    `autofocus_distance`; True when it changed. For the driver, after the accel is built."""
+    if not wants_autofocus(camera):
+        return False
+    dist = autofocus_distance(cam, sample_extent, trace_fn, diagnostics, getattr(camera, "loc", None))
+    if dist is None or dist <= 0.0:
+        return False
+    cam.focal_distance = dist
+    return True

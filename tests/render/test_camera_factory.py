@@ -8,7 +8,7 @@ import pytest
 
 from luxwarp.lxs.errors import Diagnostics, FileLoc
 from luxwarp.lxs.params import Param, ParamSet
-from luxwarp.render.camera import (autofocus_distance, autofocus_raster, decompose, default_screen_window,
+from luxwarp.render.camera import (apply_autofocus, autofocus_distance, autofocus_raster, decompose, default_screen_window,
                                    make_camera, pinhole_ray, wants_autofocus)
 from luxwarp.scene.description import Camera
 
@@ -140,3 +140,31 @@ def test_host_pinhole_ray_is_the_centre_ray():
     np.testing.assert_allclose(o, [1, 2, 3])
     np.testing.assert_allclose(d, [0.6, 0.8, 0], atol=1e-7)
     assert tmin == pytest.approx(0.5)
+
+
+def test_apply_autofocus_sets_the_distance_only_with_a_lens():
+    c = camera(world_from_camera=look_at([0, -10, 0], [0, 0, 0], [0, 0, 1]), lensradius=0.1, autofocus=True)
+    cam = make_camera(c, 100, 100)
+    assert apply_autofocus(cam, c, (0, 100, 0, 100), lambda o, d, a, b: 7.0)
+    assert cam.focal_distance == pytest.approx(7.0 - 1e-3)
+    pinhole = camera(autofocus=True)
+    cam = make_camera(pinhole, 100, 100)
+    assert not apply_autofocus(cam, pinhole, (0, 100, 0, 100), lambda *a: 7.0)
+
+
+def test_camera_from_a_scene_file():
+    loader = pytest.importorskip("luxwarp.scene.loader")
+    text = ('LookAt 0 -10 0  0 0 0  0 0 1\n'
+            'Camera "perspective" "float fov" [30] "float screenwindow" [-1 1 -0.5 0.5]\n'
+            'Film "fleximage" "integer xresolution" [200] "integer yresolution" [100]\n'
+            'WorldBegin\nWorldEnd\n')
+    try:
+        desc = loader.load_string(text)
+    except ImportError as e:  # the front end is still being assembled
+        pytest.skip(f"loader incomplete: {e}")
+    cam = make_camera(desc.camera, 200, 100)
+    t = math.tan(math.radians(15))
+    _, right, _, _ = pinhole_ray(cam, 200, 50)
+    _, top, _, _ = pinhole_ray(cam, 100, 0)
+    np.testing.assert_allclose(right, np.array([t, 1, 0]) / math.hypot(t, 1), atol=1e-9)  # world +x on the right
+    np.testing.assert_allclose(top, np.array([0, 1, 0.5 * t]) / math.hypot(0.5 * t, 1), atol=1e-9)  # +z up
