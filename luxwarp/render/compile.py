@@ -183,13 +183,27 @@ class DeviceScene:
             prepare()
 
     def new_worker_film(self):
-        return self.film.device_film(self.device)
+        return WorkerFilm(self.film.device_film(self.device))
 
-    def launch(self, dev_film, sample_start: int, nspp: int):
-        self.renderer.launch(dev_film, int(sample_start), int(nspp))
+    def launch(self, worker_film, sample_start: int, nspp: int):
+        self.renderer.launch(worker_film.device, int(sample_start), int(nspp))
+        worker_film.pending += int(nspp) * self.samples_per_pass
 
-    def merge(self, dev_film):
-        self.film.accumulate_from_device(dev_film)
+    def merge(self, worker_film):
+        """Add ONE worker's sums and sample count into the host film, then zero them
+        (Film.accumulate_from_device would read every worker's film, mid-launch ones too)."""
+        from luxwarp.film.device import clear_device_film, read_device_film
+
+        self.film.add_raw(*read_device_film(worker_film.device, self.film.use_zbuf))
+        clear_device_film(worker_film.device)
+        self.film.add_samples(worker_film.pending)  # the kernels do not count samples
+        worker_film.pending = 0
+
+
+@dataclass
+class WorkerFilm:
+    device: object  # kernels.film.FilmDevice of one worker thread
+    pending: int = 0  # samples rendered since the last merge
 
 
 def _extent_pixels(film) -> int:
@@ -198,25 +212,17 @@ def _extent_pixels(film) -> int:
 
 
 def make_film(description, resolution, output, diagnostics):
-    try:
-        from luxwarp.film import Film
-    except ImportError:
-        Film = None
-    if Film is not None and hasattr(Film, "from_description"):
-        return Film.from_description(description, resolution_override=resolution,
-                                     output_base=output, diagnostics=diagnostics), False
-    from luxwarp.render.standin import StandinFilm  # STAND-IN until H4's Film lands
+    from luxwarp.film import Film
 
-    return StandinFilm(description, resolution, output, diagnostics), True
+    return Film.from_description(description, resolution_override=resolution, output_base=output,
+                                 diagnostics=diagnostics)
 
 
 def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=None,
                   diagnostics=None, verbose=False) -> DeviceScene:
     """Build the DeviceScene for `device` (a resolved warp device name)."""
-    film, film_standin = make_film(description, resolution, output, diagnostics)
+    film = make_film(description, resolution, output, diagnostics)
     scene = DeviceScene(device=device, film=film, samples_per_pass=_extent_pixels(film), seed=int(seed))
-    if film_standin:
-        scene.standins.append("film")
     # STAND-IN: until H3/H5/H6/H7's parts are all in, the stand-in tracer renders.
     from luxwarp.render.standin import StandinRenderer
 
@@ -233,62 +239,33 @@ def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=
 # outputs and FLM resume (fact sheet 4.11, 4.13)
 # --------------------------------------------------------------------------------------------
 
-def _film_base(film) -> str:
-    for name in ("output_base", "base", "filename"):
-        value = getattr(film, name, None)
-        if isinstance(value, str):
-            return value
-    return "luxout"
-
-
-def _flag(film, name, default=False):
-    return bool(getattr(film, name, default))
-
-
 def flm_interval(scene):
+    """flmwriteinterval when the film keeps a resume FLM, else None (no periodic FLM)."""
     film = scene.film
-    return getattr(film, "flm_write_interval", getattr(film, "write_interval", None)) \
-        if _flag(film, "write_resume_flm") else None
+    return film.flm_write_interval if film.settings.write_resume_flm else None
 
 
 def resume_from_flm(scene, diagnostics) -> int:
-    """Load an existing <filename>.flm (write_resume_flm) -> spp already rendered.
+    """write_resume_flm: load and add an existing <filename>.flm -> spp already in it
+    (restart_resume_flm moves it to .flm1 instead, as 0.8; Film.prepare_resume).
 
-    restart_resume_flm renames an existing file to .flm1 and starts fresh.
     The returned spp is also where the sample indices continue, so resumed
     samples are new samples, not repeats of the loaded ones.
     """
     film = scene.film
-    if not _flag(film, "write_resume_flm"):
+    if not film.prepare_resume():
         return 0
-    path = _film_base(film) + ".flm"
-    scene.flm_path = path
-    if not os.path.exists(path):
-        return 0
-    if _flag(film, "restart_resume_flm"):
-        os.replace(path, path + "1")  # .flm -> .flm1 (an old .flm1 is replaced)
-        return 0
-    try:
-        film.load_flm(path)
-    except Exception as exc:  # noqa: BLE001 - a mismatching/corrupt FLM is ignored, as LuxRender
-        if diagnostics is not None:
-            diagnostics.warning(None, f"{path}: cannot resume from this FLM ({exc}); starting fresh")
-        return 0
-    count = film.sample_count() if callable(getattr(film, "sample_count", None)) else 0.0
-    return int(round(count / max(1, scene.samples_per_pass)))
+    return int(round(float(film.counts.max()) / max(1, scene.samples_per_pass)))
 
 
 def write_images(scene) -> list[str]:
-    written = scene.film.write_outputs()
-    return [str(p) for p in (written or [])]
+    """The film's enabled images (PNG/TGA/EXR named from `filename`)."""
+    return [str(p) for p in scene.film.write_outputs(final=True, images=True, flm=False) or []]
 
 
 def write_flm(scene) -> list[str]:
-    """Write <filename>.flm (via .temp + rename) when write_resume_flm is set."""
-    if not _flag(scene.film, "write_resume_flm"):
+    """<filename>.flm when write_resume_flm is set (the film writes .temp, then renames)."""
+    film = scene.film
+    if not film.settings.write_resume_flm:
         return []
-    path = scene.flm_path or _film_base(scene.film) + ".flm"
-    temp = path + ".temp"
-    scene.film.save_flm(temp)
-    os.replace(temp, path)
-    return [path]
+    return [str(film.save_flm())]

@@ -1,20 +1,19 @@
 """STAND-IN (H8, temporary): a minimal RGB path tracer so the driver, CLI,
 tests and benchmark can run before the real film / camera / integrator land.
 
-Triangle meshes only (wp.Mesh), matte Kd + area-light L, perspective camera,
-box filter, PNG out. compile.py uses each piece only while the real module is
-absent; delete this file once H4/H6/H7's parts are in.
+Triangle meshes only (wp.Mesh), matte Kd + area-light L (RGB, no power
+normalisation), pinhole camera; deposits into H4's FilmDevice. compile.py uses
+it only while H7's integrator is absent; delete this file once it is in.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import struct
-import zlib
 
 import numpy as np
 import warp as wp
+
+from luxwarp.kernels.film import FilmDevice, film_add_sample
 
 wp.set_module_options({"enable_backward": False})
 
@@ -39,17 +38,17 @@ def standin_rand(pixel: int, sample: int, dim: int, seed: int) -> float:
 
 @wp.kernel
 def trace_standin(mesh: wp.uint64, kd: wp.array(dtype=wp.vec3), le: wp.array(dtype=wp.vec3),
-                  world_from_camera: wp.mat44, tan_half: wp.vec2, width: int, height: int,
-                  sample_start: int, seed: int, max_depth: int,
-                  sum_rgb: wp.array(dtype=wp.vec3), sum_w: wp.array(dtype=float)):
+                  world_from_camera: wp.mat44, tan_half: wp.vec2, xres: int, yres: int,
+                  x0: int, y0: int, ext_w: int, ext_h: int,
+                  sample_start: int, seed: int, max_depth: int, film: FilmDevice):
     tid = wp.tid()
-    npix = width * height
+    npix = ext_w * ext_h
     pixel = tid % npix
     s = sample_start + tid / npix
-    px = float(pixel % width) + standin_rand(pixel, s, 0, seed)
-    py = float(pixel / width) + standin_rand(pixel, s, 1, seed)
-    dc = wp.vec3((2.0 * px / float(width) - 1.0) * tan_half[0],
-                 (1.0 - 2.0 * py / float(height)) * tan_half[1], 1.0)
+    px = float(x0 + pixel % ext_w) + standin_rand(pixel, s, 0, seed)
+    py = float(y0 + pixel / ext_w) + standin_rand(pixel, s, 1, seed)
+    dc = wp.vec3((2.0 * px / float(xres) - 1.0) * tan_half[0],
+                 (1.0 - 2.0 * py / float(yres)) * tan_half[1], 1.0)
     o = wp.transform_point(world_from_camera, wp.vec3(0.0))
     d = wp.normalize(wp.transform_vector(world_from_camera, dc))
     beta = wp.vec3(1.0)
@@ -78,8 +77,11 @@ def trace_standin(mesh: wp.uint64, kd: wp.array(dtype=wp.vec3), le: wp.array(dty
         b = wp.cross(n, t)
         d = wp.normalize(t * (r * wp.cos(phi)) + b * (r * wp.sin(phi)) + n * wp.sqrt(1.0 - u1))
         o = hit + n * 1.0e-4
-    wp.atomic_add(sum_rgb, pixel, L)
-    wp.atomic_add(sum_w, pixel, 1.0)
+    # linear sRGB -> XYZ (stand-in; the real integrator is spectral)
+    xyz = wp.vec3(0.4124 * L[0] + 0.3576 * L[1] + 0.1805 * L[2],
+                  0.2126 * L[0] + 0.7152 * L[1] + 0.0722 * L[2],
+                  0.0193 * L[0] + 0.1192 * L[1] + 0.9505 * L[2])
+    film_add_sample(film, 0, px, py, xyz, 1.0, 0.0)
 
 
 def _rgb(entity, name, default):
@@ -128,76 +130,6 @@ def world_triangles(description, diagnostics):
             np.concatenate(kd).astype(np.float32), np.concatenate(le).astype(np.float32))
 
 
-class StandinFilm:
-    """Box-filtered rgb sums per pixel; PNG (linear * 1, gamma 2.2) and a raw .npz 'FLM'."""
-
-    def __init__(self, description, resolution_override=None, output_base=None, diagnostics=None):
-        film = description.film
-        p = film.params if film is not None else None
-        self.width = int(p.find_int("xresolution", 800)) if p is not None else 800
-        self.height = int(p.find_int("yresolution", 600)) if p is not None else 600
-        if resolution_override:
-            self.width, self.height = (int(v) for v in resolution_override)
-        name = p.find_string("filename", "luxout") if p is not None else "luxout"
-        if output_base:
-            name = os.path.splitext(output_base)[0]
-        self.base = name if os.path.isabs(name) else os.path.join(description.base_dir, name)
-        get = (lambda n, d, f: f(n, d)) if p is not None else (lambda n, d, f: d)
-        self.halt_spp = get("haltspp", -1, p.find_int) if p is not None else -1
-        self.halt_time = get("halttime", -1, p.find_int) if p is not None else -1
-        self.write_interval = get("writeinterval", 60, p.find_int) if p is not None else 60
-        self.flm_write_interval = get("flmwriteinterval", self.write_interval, p.find_int) if p is not None else 60
-        self.write_resume_flm = bool(get("write_resume_flm", False, p.find_bool)) if p is not None else False
-        self.restart_resume_flm = bool(get("restart_resume_flm", False, p.find_bool)) if p is not None else False
-        self.sample_extent = (0, self.width, 0, self.height)
-        self.rgb = np.zeros((self.height * self.width, 3))
-        self.weight = np.zeros(self.height * self.width)
-
-    def device_film(self, device):
-        n = self.width * self.height
-        return (wp.zeros(n, dtype=wp.vec3, device=device), wp.zeros(n, dtype=float, device=device))
-
-    def accumulate_from_device(self, dev):
-        self.rgb += dev[0].numpy()
-        self.weight += dev[1].numpy()
-        dev[0].zero_()
-        dev[1].zero_()
-
-    def image(self):
-        w = np.maximum(self.weight, 1e-30)[:, None]
-        return (self.rgb / w).reshape(self.height, self.width, 3)
-
-    def sample_count(self):
-        return float(self.weight.sum())
-
-    def write_outputs(self):
-        ldr = np.clip(self.image(), 0, 1) ** (1 / 2.2)
-        path = self.base + ".png"
-        _write_png(path, (ldr * 255 + 0.5).astype(np.uint8))
-        return [path]
-
-    def save_flm(self, path):
-        with open(path, "wb") as fh:
-            np.savez(fh, rgb=self.rgb, weight=self.weight)
-
-    def load_flm(self, path):
-        data = np.load(path)
-        self.rgb += data["rgb"]
-        self.weight += data["weight"]
-
-
-def _write_png(path, rgb8):
-    h, w, _ = rgb8.shape
-    raw = b"".join(b"\0" + rgb8[y].tobytes() for y in range(h))
-
-    def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
-
-    with open(path, "wb") as fh:
-        fh.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-                 + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
-
-
 class StandinRenderer:
     """The launch side: camera from the description, wp.Mesh over the world triangles."""
 
@@ -215,7 +147,7 @@ class StandinRenderer:
         cam = description.camera
         fov = cam.params.find_float("fov", 90.0) if cam is not None else 90.0
         t = math.tan(math.radians(fov) / 2)
-        aspect = film.width / film.height
+        aspect = film.xres / film.yres
         self.tan_half = wp.vec2(t * aspect, t) if aspect >= 1 else wp.vec2(t, t / aspect)
         m = cam.world_from_camera if cam is not None else np.eye(4)
         self.world_from_camera = wp.mat44(*np.asarray(m, np.float32).reshape(-1))
@@ -227,9 +159,10 @@ class StandinRenderer:
         wp.load_module(trace_standin.module, device=self.device)
 
     def launch(self, dev_film, sample_start, nspp):
-        n = self.film.width * self.film.height
+        x0, x1, y0, y1 = self.film.sample_extent
+        n = (x1 - x0) * (y1 - y0)
         wp.launch(trace_standin, dim=n * nspp, device=self.device,
                   inputs=[self.mesh.id, self.kd, self.le, self.world_from_camera, self.tan_half,
-                          self.film.width, self.film.height, int(sample_start), self.seed,
-                          self.max_depth, dev_film[0], dev_film[1]])
+                          self.film.xres, self.film.yres, x0, y0, x1 - x0, y1 - y0,
+                          int(sample_start), self.seed, self.max_depth, dev_film])
         wp.synchronize_device(self.device)
