@@ -55,13 +55,18 @@ def shuffle_index(i: wp.uint32, mask: wp.uint32, half_bits: wp.uint32, key: wp.u
 
 
 @wp.func
-def lowdiscrepancy_sample(seed: int, pixel: int, sample_index: int, dim: int, log2_n: int) -> float:
-    """Dimension `dim` of sample `sample_index` of `pixel`; passes of 2^log2_n samples."""
+def lowdiscrepancy_key(seed: int, pixel: int, sample_index: int, log2_n: int) -> wp.uint32:
+    """The per-(pixel, pass) key: shared by the 2^log2_n samples of one pass."""
+    return sample_key(seed, pixel, int(wp.uint32(sample_index) >> wp.uint32(log2_n)))
+
+
+@wp.func
+def lowdiscrepancy_sample_keyed(pass_key: wp.uint32, sample_index: int, dim: int, log2_n: int) -> float:
+    """Dimension `dim` of sample `sample_index`, given its pass key (`lowdiscrepancy_key`)."""
     n_bits = wp.uint32(log2_n)
     mask = (wp.uint32(1) << n_bits) - wp.uint32(1)
     s = wp.uint32(sample_index)
-    pass_index = int(s >> n_bits)
-    pair_key = hash_combine(sample_key(seed, pixel, pass_index), dim // 2)
+    pair_key = hash_combine(pass_key, dim // 2)
     half_bits = (n_bits + wp.uint32(1)) // wp.uint32(2)
     if half_bits == wp.uint32(0):
         half_bits = wp.uint32(1)
@@ -73,3 +78,10 @@ def lowdiscrepancy_sample(seed: int, pixel: int, sample_index: int, dim: int, lo
         bits = sobol2_bits(j)
     # a digital shift keeps the net; its low bits jitter the points inside their strata
     return u32_to_unit_float(bits ^ hash_combine(pair_key, dim % 2))
+
+
+@wp.func
+def lowdiscrepancy_sample(seed: int, pixel: int, sample_index: int, dim: int, log2_n: int) -> float:
+    """Dimension `dim` of sample `sample_index` of `pixel`; passes of 2^log2_n samples."""
+    return lowdiscrepancy_sample_keyed(lowdiscrepancy_key(seed, pixel, sample_index, log2_n),
+                                       sample_index, dim, log2_n)

@@ -45,3 +45,9 @@ def u32_to_unit_float(bits: wp.uint32) -> float:
 def random_sample(seed: int, pixel: int, sample_index: int, dim: int) -> float:
     """The `random` sampler: every dimension an independent uniform value."""
     return u32_to_unit_float(hash_combine(sample_key(seed, pixel, sample_index), dim))
+
+
+@wp.func
+def random_sample_keyed(key: wp.uint32, dim: int) -> float:
+    """`random_sample` given key = sample_key(seed, pixel, sample_index): one hash per value."""
+    return u32_to_unit_float(hash_combine(key, dim))

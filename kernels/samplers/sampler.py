@@ -6,8 +6,8 @@ dimension and each pair (2k, 2k+1) jointly, so keep 2-D quantities on such pairs
 
 import warp as wp
 
-from .lowdiscrepancy import lowdiscrepancy_sample
-from .random import random_sample
+from .lowdiscrepancy import lowdiscrepancy_key, lowdiscrepancy_sample, lowdiscrepancy_sample_keyed
+from .random import random_sample, random_sample_keyed, sample_key
 
 wp.set_module_options({"enable_backward": False})
 
@@ -46,9 +46,36 @@ def sampler_get(s: SamplerParams, pixel: int, sample_index: int, dim: int) -> fl
     return sample_dimension(s.type, s.seed, pixel, sample_index, dim, s.log2_pixelsamples)
 
 
+@wp.func
+def sampler_key(s: SamplerParams, pixel: int, sample_index: int) -> wp.uint32:
+    """Hash of everything but the dimension, computed once per sample (a fast path):
+    sampler_get_keyed(s, sampler_key(s, p, i), i, d) == sampler_get(s, p, i, d)."""
+    if s.type == SAMPLER_LOWDISCREPANCY:
+        return lowdiscrepancy_key(s.seed, pixel, sample_index, s.log2_pixelsamples)
+    return sample_key(s.seed, pixel, sample_index)
+
+
+@wp.func
+def sampler_get_keyed(s: SamplerParams, key: wp.uint32, sample_index: int, dim: int) -> float:
+    if s.type == SAMPLER_LOWDISCREPANCY:
+        return lowdiscrepancy_sample_keyed(key, sample_index, dim, s.log2_pixelsamples)
+    return random_sample_keyed(key, dim)
+
+
 @wp.kernel
 def fill_samples(s: SamplerParams, pixels: wp.array(dtype=int), sample_start: int,
                  out: wp.array3d(dtype=float)):
     """out[p, k, d] = sampler_get(s, pixels[p], sample_start + k, d)."""
     p, k, d = wp.tid()
     out[p, k, d] = sampler_get(s, pixels[p], sample_start + k, d)
+
+
+@wp.kernel
+def fill_samples_keyed(s: SamplerParams, pixels: wp.array(dtype=int), sample_start: int,
+                       out: wp.array3d(dtype=float)):
+    """As `fill_samples`, one key per (pixel, sample) and a loop over the dimensions."""
+    p, k = wp.tid()
+    index = sample_start + k
+    key = sampler_key(s, pixels[p], index)
+    for d in range(out.shape[2]):
+        out[p, k, d] = sampler_get_keyed(s, key, index, d)

@@ -135,10 +135,8 @@ def make_camera(camera, xresolution: int, yresolution: int, diagnostics: Diagnos
         else:
             diag.warning(p.loc, f'"screenwindow" needs exactly 4 values, got {len(p.values)}; ignored (as 0.8)')
     cam.screen = _vec4(window)
-    fov = _value(camera, "fov", "float", 90.0)
-    if type_name == "perspective" and not 0.0 < fov < 180.0:
-        diag.warning(loc, f"fov {fov:g} is outside (0, 180) degrees")
-    cam.tan_half_fov = math.tan(math.radians(fov) / 2.0)
+    # fov outside (0, 180) is the registry's warning; the same tan() as 0.8 then flips/zooms
+    cam.tan_half_fov = math.tan(math.radians(_value(camera, "fov", "float", 90.0)) / 2.0)
 
     # -- clipping ----------------------------------------------------------------------------
     hither = _value(camera, "hither", "float", 1e-3)

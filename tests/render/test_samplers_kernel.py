@@ -74,3 +74,17 @@ def test_lowdiscrepancy_beats_random_on_a_smooth_integral(device):
         est = (a[:, :, 0] * a[:, :, 1]).mean(axis=1)
         err[kind] = np.sqrt(np.mean((est - 0.25) ** 2))
     assert err["lowdiscrepancy"] < 0.5 * err["random"]
+
+
+@pytest.mark.parametrize("kind", ["random", "lowdiscrepancy"])
+def test_keyed_fast_path_gives_the_same_values(device, kind):
+    import warp as wp
+
+    from luxwarp.kernels.samplers.sampler import fill_samples_keyed
+
+    s = SamplerSettings(type=kind, pixelsamples=4, pixelsampler="linear", seed=3).device_params()
+    pixels = [0, 9, 4096]
+    pix = wp.array(np.asarray(pixels, np.int32), dtype=int, device=device)
+    out = wp.zeros((3, 12, 9), dtype=float, device=device)
+    wp.launch(fill_samples_keyed, (3, 12), [s, pix, 2, out], device=device)
+    np.testing.assert_array_equal(out.numpy(), table(device, kind, 4, pixels, 12, 9, seed=3, start=2))
