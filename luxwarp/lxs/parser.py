@@ -61,6 +61,7 @@ class Lexer:
 
     def __init__(self, data: bytes, path: str, diagnostics: Diagnostics, base_dir: str):
         self.diagnostics = diagnostics
+        self.main_dir = "" if path.startswith("<") else os.path.dirname(path)
         self.base_dir = base_dir
         self.stack = []  # [(token iterator, resolved path for cycle checks, include loc)]
         self._push(data, path, os.path.abspath(path) if not path.startswith("<") else path, None)
@@ -111,7 +112,9 @@ class Lexer:
             self.diagnostics.error(name_tok.loc, f'cannot open included file "{name}" ({path}): {reason}')
             return
         self.files.append(path)
-        self._push(data, name, key, name_tok.loc)
+        # locations name the file as the user would open it: relative to the main file's folder
+        shown = name if os.path.isabs(name) else os.path.normpath(os.path.join(self.main_dir, name))
+        self._push(data, shown, key, name_tok.loc)
 
 
 class Parser:

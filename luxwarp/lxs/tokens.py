@@ -63,7 +63,7 @@ def decode(raw: bytes) -> str:
 def fast_numbers(span: bytes):
     """The numbers of a bracket's contents, or None unless it holds nothing
     but plain numbers and whitespace that NumPy reads exactly as the lexer would."""
-    if span.translate(None, _NUM_CHARS) or not span.strip():
+    if not span or span.isspace() or span.translate(None, _NUM_CHARS):
         return None
     try:
         if not any(m in span for m in _FLOAT_MARKS):

@@ -48,21 +48,24 @@ class Builder(WorldStatements):
 
     # -- entities ---------------------------------------------------------------
     @staticmethod
-    def _registry_lookup(category, type_name):
+    def _registry_lookup(category, type_name, tex_class=None):
+        if category == "texture" and tex_class is not None and hasattr(registry, "lookup_texture"):
+            return registry.lookup_texture(type_name, tex_class)  # slots made concrete for the class
         return registry.lookup(category, type_name)
 
-    def _spec(self, category, type_name, loc, statement):
+    def _spec(self, category, type_name, loc, statement, tex_class=None):
         """(ok, TypeSpec|None): an unknown type is an error with a did-you-mean."""
-        spec = registry.lookup(category, type_name)
+        spec = self._registry_lookup(category, type_name, tex_class)
         known = registry.types_of(category)
         if spec is None and known:  # (an empty table means the registry is not loaded: accept)
-            self.diag.error(loc, f'{statement}: unknown {category} type "{type_name}"'
+            word = getattr(registry, "category_word", lambda c: c)(category)
+            self.diag.error(loc, f'{statement}: unknown {word} type "{type_name}"'
                                  + did_you_mean(type_name, known))
             return False, None
         return True, spec
 
     def _make(self, cls, category, type_name, params, loc, statement, **fields):
-        ok, spec = self._spec(category, type_name, loc, statement)
+        ok, spec = self._spec(category, type_name, loc, statement, fields.get("tex_class"))
         if not ok:
             return None
         entity = cls(kind=category, type=type_name, params=params, loc=loc, spec=spec, **fields)

@@ -244,7 +244,7 @@ class WorldStatements:
     # -- volumes and media -------------------------------------------------------------------
     @world_only
     def MakeNamedVolume(self, loc, name, type_name, params):
-        volume = self._make(Volume, "volume", type_name, params, loc, "MakeNamedVolume", name=name,
+        volume = self._make(Volume, "medium", type_name, params, loc, "MakeNamedVolume", name=name,
                             world_from_volume=self.ctm.copy())
         if volume is None:
             return
