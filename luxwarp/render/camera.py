@@ -105,13 +105,19 @@ def _quat_from_matrix(r: np.ndarray) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-def make_camera(camera, xresolution: int, yresolution: int, diagnostics: Diagnostics | None = None, *,
+def make_camera(camera, xresolution, yresolution=None, diagnostics: Diagnostics | None = None, *,
                 focal_distance: float | None = None, environment_1x: bool = False):
     """CameraParams for `camera` (a `luxwarp.scene.description.Camera`, or None for 0.8's
     default perspective camera at the origin) on a film of the FULL resolution given
-    (not the crop). `focal_distance` overrides the file's (e.g. the autofocus result).
-    Camera motion uses `camera.world_from_camera_end` when the scene description has it."""
+    (not the crop): two numbers, or a film object with `.xres`/`.yres` in place of
+    `xresolution` (luxwarp.film.Film). `focal_distance` overrides the file's (e.g. the
+    autofocus result). Camera motion uses `camera.world_from_camera_end` when present."""
     from luxwarp.kernels import camera as kc
+
+    if yresolution is None or not isinstance(yresolution, (int, float, np.integer, np.floating)):
+        if diagnostics is None and isinstance(yresolution, Diagnostics):
+            diagnostics = yresolution  # make_camera(camera, film, diagnostics)
+        xresolution, yresolution = xresolution.xres, xresolution.yres
 
     diag = diagnostics if diagnostics is not None else Diagnostics()
     loc = getattr(camera, "loc", None)
@@ -176,8 +182,8 @@ def _set_lens(cam, camera, type_name, diag, focal_distance):
         diag.warning(loc, f'unknown lens distribution "{dist_name}"; using "uniform"')
         dist_name = "uniform"
     if type_name != "perspective":
-        if radius > 0.0 and type_name == "orthographic":
-            diag.warning(loc, "orthographic camera: lensradius is ignored (LuxRender 0.8 has no depth "
+        if radius > 0.0 and type_name in ("orthographic", "environment"):
+            diag.warning(loc, f"{type_name} camera: lensradius is ignored (LuxRender 0.8 has no depth "
                               "of field for it)")
         radius = 0.0
     if radius > 0.0 and fd <= 0.0:

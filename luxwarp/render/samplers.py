@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..lxs.errors import Diagnostics
+from ..scene.registry_types import SUBSTITUTED
 from .camera import _value
 from .pixelsamplers import PIXEL_SAMPLERS, pixel_order
 
@@ -58,8 +59,10 @@ def make_sampler(sampler, diagnostics: Diagnostics | None = None, seed: int = 0)
     requested = sampler.type if sampler is not None else "random"
     kind = requested
     if kind in FALLBACK_TO_RANDOM:
-        diag.warn_once(("sampler-substitute", kind), loc,
-                       f'sampler "{kind}" is not implemented yet; using "random" instead')
+        # the registry's validate already warns about types it marks substituted
+        if getattr(getattr(sampler, "spec", None), "status", None) != SUBSTITUTED:
+            diag.warn_once(("sampler-substitute", kind), loc,
+                           f'sampler "{kind}" is not implemented yet; using "random" instead')
         kind = "random"
     elif kind not in SAMPLER_TYPES:
         diag.warning(loc, f'unknown sampler "{kind}"; using "random"')

@@ -168,3 +168,13 @@ def test_camera_from_a_scene_file():
     _, top, _, _ = pinhole_ray(cam, 100, 0)
     np.testing.assert_allclose(right, np.array([t, 1, 0]) / math.hypot(t, 1), atol=1e-9)  # world +x on the right
     np.testing.assert_allclose(top, np.array([0, 1, 0.5 * t]) / math.hypot(0.5 * t, 1), atol=1e-9)  # +z up
+
+
+def test_make_camera_takes_a_film_object():
+    class FakeFilm:  # luxwarp.film.Film's full-resolution attributes
+        xres, yres = 300, 100
+
+    diag = Diagnostics()
+    cam = make_camera(camera("realistic"), FakeFilm(), diag)
+    assert (cam.xres, cam.yres) == (300.0, 100.0) and diag.warnings
+    np.testing.assert_allclose(list(make_camera(camera(), FakeFilm()).screen), [-3, 3, -1, 1])
