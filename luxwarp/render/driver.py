@@ -13,6 +13,7 @@ import os
 import signal
 import threading
 import time
+from dataclasses import dataclass
 
 from luxwarp.render.progress import Progress
 
@@ -230,12 +231,28 @@ class _sigint_stops:
         return False
 
 
-def render_description(description, *, output=None, spp=None, halttime=None, resolution=None,
-                       device="auto", seed=0, threads=None, quiet=False, verbose=False,
-                       diagnostics=None):
-    """luxwarp.render.render's body: compile, resume, loop, write; returns files written."""
-    from luxwarp.render import compile as compile_mod
+@dataclass
+class RenderResult:
+    files: list  # paths written, in order of first write
+    scene: object  # the DeviceScene (scene.film holds the final sums)
+    spp: int  # samples per pixel rendered by this run (without a resumed FLM's)
+    start_spp: int  # spp loaded from a resume FLM
+    samples: int
+    seconds: float
+    reason: str  # haltspp | halttime | interrupted
+
+
+def render_description(description, **options) -> list:
+    """luxwarp.render.render's body: the files written."""
+    return render_full(description, **options).files
+
+
+def render_full(description, *, output=None, spp=None, halttime=None, resolution=None,
+                device="auto", seed=0, threads=None, quiet=False, verbose=False,
+                diagnostics=None) -> RenderResult:
+    """Compile, resume from an FLM, run the pass loop, write images (+ FLM)."""
     from luxwarp.lxs.errors import Diagnostics
+    from luxwarp.render import compile as compile_mod
 
     diagnostics = diagnostics if diagnostics is not None else Diagnostics()
     device = resolve_device(device, verbose)
@@ -254,9 +271,6 @@ def render_description(description, *, output=None, spp=None, halttime=None, res
         write_interval=film.write_interval, flm_interval=compile_mod.flm_interval(scene),
         start_spp=start_spp)
     result = loop.run()
-    files = list(loop.written)
-    files += compile_mod.write_images(scene)
-    files += compile_mod.write_flm(scene)
-    scene.last_result = result
-    # unique, in order of first write
-    return list(dict.fromkeys(files))
+    files = list(loop.written) + compile_mod.write_images(scene) + compile_mod.write_flm(scene)
+    return RenderResult(list(dict.fromkeys(files)), scene, result["spp"], start_spp,
+                        result["samples"], result["seconds"], result["reason"])

@@ -1,0 +1,93 @@
+"""scenes/cornell_box.lxs end to end on the cpu at tiny sizes: files written next
+to the requested base, finite plausible film values, haltspp from the film and
+from the CLI override, halttime, and a fixed seed giving the identical image."""
+
+import pathlib
+import time
+
+import numpy as np
+import pytest
+
+from luxwarp.render.driver import render_full
+from luxwarp.scene.loader import load_file, load_string
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CORNELL = ROOT / "scenes" / "cornell_box.lxs"
+
+
+def _render(path, tmp_path, name="cb", **kw):
+    kw.setdefault("resolution", (12, 12))
+    return render_full(load_file(str(path)), output=str(tmp_path / name), device="cpu", quiet=True, **kw)
+
+
+def _without_haltspp(tmp_path):
+    text = CORNELL.read_text().replace('"integer haltspp" [16]', "")
+    assert "haltspp" not in text
+    path = tmp_path / "cornell_nohalt.lxs"
+    path.write_text(text)
+    return path
+
+
+def test_cornell_box_renders_png_with_plausible_values(tmp_path):
+    r = _render(CORNELL, tmp_path, spp=2)
+    png = tmp_path / "cb.png"
+    assert str(png) in r.files and png.stat().st_size > 100
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    film = r.scene.film
+    assert (film.width, film.height) == (12, 12)
+    assert r.spp == 2 and film.counts[0] == 2 * r.scene.samples_per_pass
+    xyz, alpha = film.compose()
+    assert np.isfinite(xyz).all()  # (Mitchell's negative lobes may make single pixels < 0)
+    y = xyz[..., 1]
+    assert 0 < y.mean() < 1e4
+    # the box is closed except towards the camera: every pixel sees a wall, alpha = 1
+    np.testing.assert_allclose(alpha, 1.0, atol=1e-6)
+    assert (y > 0).mean() > 0.5  # lit walls almost everywhere, even at 2 spp
+
+
+def test_haltspp_from_the_film_statement(tmp_path):
+    r = _render(CORNELL, tmp_path, resolution=(6, 6))  # the file says haltspp 16
+    assert r.spp == 16 and r.reason == "haltspp"
+    assert r.scene.film.counts[0] == 16 * r.scene.samples_per_pass
+
+
+def test_halttime_stops_in_time(tmp_path):
+    t0 = time.monotonic()
+    r = _render(_without_haltspp(tmp_path), tmp_path, resolution=(8, 8), halttime=1.0)
+    assert r.reason == "halttime"
+    assert 1.0 <= r.seconds < 2.5
+    assert time.monotonic() - t0 < 30  # compile (cached) + 1 s + writes
+    assert r.spp > 0 and r.scene.film.counts[0] == r.spp * r.scene.samples_per_pass
+
+
+def test_fixed_seed_gives_identical_image(tmp_path):
+    a = _render(CORNELL, tmp_path, "a", spp=3, seed=7, threads=2).scene.film
+    b = _render(CORNELL, tmp_path, "b", spp=3, seed=7, threads=2).scene.film
+    c = _render(CORNELL, tmp_path, "c", spp=3, seed=8, threads=2).scene.film
+    np.testing.assert_array_equal(a.xyza, b.xyza)
+    np.testing.assert_array_equal(a.weight, b.weight)
+    assert not np.array_equal(a.xyza, c.xyza)
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def test_thread_count_changes_nothing_but_float_order(tmp_path):
+    one = _render(CORNELL, tmp_path, "one", spp=4, seed=1, threads=1).scene.film
+    two = _render(CORNELL, tmp_path, "two", spp=4, seed=1, threads=2).scene.film
+    np.testing.assert_allclose(one.xyza, two.xyza, rtol=1e-4, atol=1e-6)
+
+
+def test_output_defaults_to_the_film_filename_next_to_the_scene(tmp_path):
+    text = CORNELL.read_text().replace('"string filename" ["cornell_box"]',
+                                       '"string filename" ["named_out"]')
+    scene = tmp_path / "sub" / "s.lxs"
+    scene.parent.mkdir()
+    scene.write_text(text)
+    r = render_full(load_file(str(scene)), resolution=(4, 4), spp=1, device="cpu", quiet=True)
+    assert r.files == [str(scene.parent / "named_out.png")]
+
+
+def test_progress_line_on_stderr(tmp_path, capfd):
+    render_full(load_string(CORNELL.read_text(), path=str(tmp_path / "p.lxs")), resolution=(4, 4),
+                spp=2, device="cpu")
+    err = capfd.readouterr().err
+    assert "spp" in err and "samples/s" in err and "(haltspp)" in err
