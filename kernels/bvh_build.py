@@ -1,0 +1,239 @@
+"""LBVH construction, first half: primitive boxes -> per-segment bounds -> 64-bit Morton keys ->
+radix sort -> Karras (2012) binary radix tree emitted in parallel (one thread per inner node).
+
+A "segment" is one bottom-level structure (one mesh); segments are built together in one tree by putting
+the segment id in the key's top bits, so each segment becomes its own subtree whose root is found here.
+Raw references in this stage: r >= 0 is inner node r, r < 0 is the single-primitive leaf at slot -r-1.
+"""
+
+import warp as wp
+
+from luxwarp.kernels.bvh_common import clz64
+
+wp.set_module_options({"enable_backward": False})
+
+REDUCE_CHUNK = wp.constant(256)  # primitives per thread in the segment-bounds reduction (few atomics)
+
+
+@wp.kernel
+def compute_triangle_bounds(
+    points: wp.array(dtype=wp.vec3),
+    indices: wp.array(dtype=wp.int32),
+    lower: wp.array(dtype=wp.vec3),
+    upper: wp.array(dtype=wp.vec3),
+):
+    t = wp.tid()
+    a = points[indices[3 * t + 0]]
+    b = points[indices[3 * t + 1]]
+    c = points[indices[3 * t + 2]]
+    lower[t] = wp.min(wp.min(a, b), c)
+    upper[t] = wp.max(wp.max(a, b), c)
+
+
+@wp.kernel
+def reduce_segment_bounds(
+    lower: wp.array(dtype=wp.vec3),
+    upper: wp.array(dtype=wp.vec3),
+    seg: wp.array(dtype=wp.int32),
+    n: int,
+    seg_clo: wp.array(dtype=wp.vec3),
+    seg_chi: wp.array(dtype=wp.vec3),
+    seg_blo: wp.array(dtype=wp.vec3),
+    seg_bhi: wp.array(dtype=wp.vec3),
+):
+    """Per segment: centroid bounds (for the Morton grid) and box bounds; one thread per chunk of primitives,
+    flushing with atomics whenever the segment changes (primitives are grouped by segment)."""
+    c = wp.tid()
+    first = c * REDUCE_CHUNK
+    last = wp.min(first + REDUCE_CHUNK, n)
+    cur = seg[first]
+    clo = wp.vec3(3.0e38)
+    chi = wp.vec3(-3.0e38)
+    blo = wp.vec3(3.0e38)
+    bhi = wp.vec3(-3.0e38)
+    for i in range(first, last):
+        s = seg[i]
+        if s != cur:
+            wp.atomic_min(seg_clo, cur, clo)
+            wp.atomic_max(seg_chi, cur, chi)
+            wp.atomic_min(seg_blo, cur, blo)
+            wp.atomic_max(seg_bhi, cur, bhi)
+            cur = s
+            clo = wp.vec3(3.0e38)
+            chi = wp.vec3(-3.0e38)
+            blo = wp.vec3(3.0e38)
+            bhi = wp.vec3(-3.0e38)
+        lo = lower[i]
+        hi = upper[i]
+        cen = 0.5 * (lo + hi)
+        clo = wp.min(clo, cen)
+        chi = wp.max(chi, cen)
+        blo = wp.min(blo, lo)
+        bhi = wp.max(bhi, hi)
+    wp.atomic_min(seg_clo, cur, clo)
+    wp.atomic_max(seg_chi, cur, chi)
+    wp.atomic_min(seg_blo, cur, blo)
+    wp.atomic_max(seg_bhi, cur, bhi)
+
+
+@wp.func
+def expand_bits21(v: wp.uint64) -> wp.uint64:
+    """Spread the low 21 bits of v so that there are two zero bits between consecutive bits."""
+    x = v & wp.uint64(0x1FFFFF)
+    x = (x | (x << wp.uint64(32))) & wp.uint64(0x1F00000000FFFF)
+    x = (x | (x << wp.uint64(16))) & wp.uint64(0x1F0000FF0000FF)
+    x = (x | (x << wp.uint64(8))) & wp.uint64(0x100F00F00F00F00F)
+    x = (x | (x << wp.uint64(4))) & wp.uint64(0x10C30C30C30C30C3)
+    x = (x | (x << wp.uint64(2))) & wp.uint64(0x1249249249249249)
+    return x
+
+
+@wp.func
+def quantize(x: float, lo: float, hi: float, scale: float) -> wp.uint64:
+    ext = hi - lo
+    f = wp.where(ext > 0.0, (x - lo) / ext, 0.5)
+    return wp.uint64(wp.clamp(f * scale, 0.0, scale))
+
+
+@wp.kernel
+def compute_morton_codes(
+    lower: wp.array(dtype=wp.vec3),
+    upper: wp.array(dtype=wp.vec3),
+    seg: wp.array(dtype=wp.int32),
+    seg_clo: wp.array(dtype=wp.vec3),
+    seg_chi: wp.array(dtype=wp.vec3),
+    bits: int,
+    keys: wp.array(dtype=wp.uint64),
+    values: wp.array(dtype=wp.int32),
+):
+    """key = segment << 3*bits | interleave(quantized centroid, bits per axis)."""
+    i = wp.tid()
+    s = seg[i]
+    cen = 0.5 * (lower[i] + upper[i])
+    lo = seg_clo[s]
+    hi = seg_chi[s]
+    scale = float((1 << bits) - 1)
+    qx = quantize(cen[0], lo[0], hi[0], scale)
+    qy = quantize(cen[1], lo[1], hi[1], scale)
+    qz = quantize(cen[2], lo[2], hi[2], scale)
+    code = (expand_bits21(qx) << wp.uint64(2)) | (expand_bits21(qy) << wp.uint64(1)) | expand_bits21(qz)
+    keys[i] = (wp.uint64(s) << wp.uint64(3 * bits)) | code
+    values[i] = i
+
+
+@wp.func
+def common_prefix(keys: wp.array(dtype=wp.uint64), n: int, i: int, j: int) -> int:
+    """Karras' delta: length of the common key prefix, extended by the slot index for equal keys."""
+    if j < 0 or j >= n:
+        return -1
+    ki = keys[i]
+    kj = keys[j]
+    if ki == kj:
+        return 64 + clz64(wp.uint64(i ^ j))
+    return clz64(ki ^ kj)
+
+
+@wp.func
+def segment_of(keys: wp.array(dtype=wp.uint64), i: int, seg_shift: int) -> int:
+    return int(keys[i] >> wp.uint64(seg_shift))
+
+
+@wp.func
+def is_segment_range(keys: wp.array(dtype=wp.uint64), n: int, lo: int, hi: int, seg_shift: int) -> int:
+    """1 if slots [lo, hi] are exactly one whole segment."""
+    s = segment_of(keys, lo, seg_shift)
+    if segment_of(keys, hi, seg_shift) != s:
+        return 0
+    if lo > 0:
+        if segment_of(keys, lo - 1, seg_shift) == s:
+            return 0
+    if hi < n - 1:
+        if segment_of(keys, hi + 1, seg_shift) == s:
+            return 0
+    return 1
+
+
+@wp.kernel
+def emit_hierarchy(
+    keys: wp.array(dtype=wp.uint64),
+    n: int,
+    seg_shift: int,
+    node_child: wp.array(dtype=wp.vec2i),
+    node_range: wp.array(dtype=wp.vec2i),
+    node_parent: wp.array(dtype=wp.int32),
+    leaf_parent: wp.array(dtype=wp.int32),
+    seg_root: wp.array(dtype=wp.int32),
+):
+    """One thread per inner node i in [0, n-2] (Karras 2012, Algorithm 1)."""
+    i = wp.tid()
+    d = wp.where(common_prefix(keys, n, i, i + 1) - common_prefix(keys, n, i, i - 1) >= 0, 1, -1)
+    dmin = common_prefix(keys, n, i, i - d)
+    lmax = int(2)
+    while common_prefix(keys, n, i, i + lmax * d) > dmin:
+        lmax *= 2
+    l = int(0)
+    t = lmax // 2
+    while t >= 1:
+        if common_prefix(keys, n, i, i + (l + t) * d) > dmin:
+            l += t
+        t = t // 2
+    j = i + l * d
+    dnode = common_prefix(keys, n, i, j)
+    s = int(0)
+    div = int(2)
+    t = (l + div - 1) // div
+    while t >= 1:
+        if common_prefix(keys, n, i, i + (s + t) * d) > dnode:
+            s += t
+        if t == 1:
+            t = 0
+        else:
+            div *= 2
+            t = (l + div - 1) // div
+    split = i + s * d + wp.min(d, 0)
+    lo = wp.min(i, j)
+    hi = wp.max(i, j)
+    left = wp.where(lo == split, -(split + 1), split)
+    right = wp.where(hi == split + 1, -(split + 2), split + 1)
+    node_child[i] = wp.vec2i(left, right)
+    node_range[i] = wp.vec2i(lo, hi)
+    if left < 0:
+        leaf_parent[split] = i
+    else:
+        node_parent[split] = i
+    if right < 0:
+        leaf_parent[split + 1] = i
+    else:
+        node_parent[split + 1] = i
+    if i == 0:
+        node_parent[0] = -1
+    if is_segment_range(keys, n, lo, hi, seg_shift) == 1:
+        seg_root[segment_of(keys, lo, seg_shift)] = i
+
+
+@wp.kernel
+def find_single_leaf_roots(keys: wp.array(dtype=wp.uint64), n: int, seg_shift: int, seg_root: wp.array(dtype=wp.int32)):
+    """Segments of one primitive have a leaf as root (no inner node covers exactly them)."""
+    k = wp.tid()
+    if is_segment_range(keys, n, k, k, seg_shift) == 1:
+        seg_root[segment_of(keys, k, seg_shift)] = -(k + 1)
+
+
+@wp.kernel
+def gather_triangles(
+    order: wp.array(dtype=wp.int32),
+    points: wp.array(dtype=wp.vec3),
+    indices: wp.array(dtype=wp.int32),
+    seg: wp.array(dtype=wp.int32),
+    seg_first: wp.array(dtype=wp.int32),
+    tri_verts: wp.array(dtype=wp.vec3),
+    tri_prim: wp.array(dtype=wp.int32),
+):
+    """Triangle vertices in sorted (leaf) order, 3 per slot: traversal reads them with no indirection;
+    tri_prim = the triangle's index within its own mesh."""
+    k = wp.tid()
+    t = order[k]
+    tri_prim[k] = t - seg_first[seg[t]]
+    tri_verts[3 * k + 0] = points[indices[3 * t + 0]]
+    tri_verts[3 * k + 1] = points[indices[3 * t + 1]]
+    tri_verts[3 * k + 2] = points[indices[3 * t + 2]]

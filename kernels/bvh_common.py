@@ -1,0 +1,118 @@
+"""BVH helpers shared by construction and traversal: bit tricks (clz), memory fences and
+L2-coherent loads for the bottom-up pass, and the ray/box slab test.
+
+Node layout (one BVH2 node = 64 bytes, child bounds stored in the parent, Aila-Laine style):
+  bounds[3*n+0] = (c0.lo.x, c0.lo.y, c0.lo.z, c0.hi.x)
+  bounds[3*n+1] = (c0.hi.y, c0.hi.z, c1.lo.x, c1.lo.y)
+  bounds[3*n+2] = (c1.lo.z, c1.hi.x, c1.hi.y, c1.hi.z)
+  child[n]      = (e0, e1), encoded references: e >= 0 is inner node e; e < 0 is a leaf holding the
+                  primitive slots [first, first+cnt) of the sorted order, with -e-1 = first*16 + cnt (cnt <= 15).
+A tree root is one encoded reference; -1 (a leaf of zero primitives) is the empty tree.
+"""
+
+import warp as wp
+
+wp.set_module_options({"enable_backward": False})
+
+# Traversal stack entries (shared by the instance level and the triangle level). The LBVH depth is bounded by
+# construction (<= Morton bits + log2(primitives) per level, see bvh_build.py); the host checks
+# tlas_depth + blas_depth < STACK_SIZE and refuses to build otherwise, so the stack never overflows.
+STACK_SIZE = wp.constant(192)
+StackVec = wp.types.vector(length=192, dtype=wp.int32)
+
+FLT_BIG = wp.constant(3.0e38)
+MAX_LEAF_SIZE = 15  # leaf counts live in 4 bits of the encoded reference
+MAX_SLOTS = 1 << 27  # primitives per tree, so that first*16+cnt fits an int32
+RETURN_MARK = wp.constant(-2147483647 - 1)  # stack entry: leave the current instance, back to the top level
+
+
+@wp.func
+def encode_ref(ref: int, cnt: int) -> int:
+    if cnt == 0:
+        return ref
+    return -(ref * 16 + cnt) - 1
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __clzll((long long)x);
+#else
+return x == 0ull ? 64 : __builtin_clzll(x);
+#endif
+"""
+)
+def clz64(x: wp.uint64) -> int: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+__threadfence();
+#endif
+"""
+)
+def memory_fence(): ...
+
+
+# Loads that bypass the (incoherent) L1 cache: the bottom-up pass reads values other threads wrote.
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+const float* p = (const float*)(a.data) + 3 * i;
+return wp::vec3(__ldcg(p), __ldcg(p + 1), __ldcg(p + 2));
+#else
+return a.data[i];
+#endif
+"""
+)
+def load_vec3_coherent(a: wp.array(dtype=wp.vec3), i: int) -> wp.vec3: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __ldcg((const float*)(a.data) + i);
+#else
+return a.data[i];
+#endif
+"""
+)
+def load_float_coherent(a: wp.array(dtype=float), i: int) -> float: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __ldcg((const int*)(a.data) + i);
+#else
+return a.data[i];
+#endif
+"""
+)
+def load_int_coherent(a: wp.array(dtype=int), i: int) -> int: ...
+
+
+@wp.func
+def safe_inverse(d: wp.vec3) -> wp.vec3:
+    """1/d with zero components replaced by a huge finite value of the right sign (no NaN in the slabs)."""
+    ix = wp.where(wp.abs(d[0]) > 1.0e-20, 1.0 / d[0], wp.where(d[0] >= 0.0, 1.0e20, -1.0e20))
+    iy = wp.where(wp.abs(d[1]) > 1.0e-20, 1.0 / d[1], wp.where(d[1] >= 0.0, 1.0e20, -1.0e20))
+    iz = wp.where(wp.abs(d[2]) > 1.0e-20, 1.0 / d[2], wp.where(d[2] >= 0.0, 1.0e20, -1.0e20))
+    return wp.vec3(ix, iy, iz)
+
+
+@wp.func
+def slab_entry(lo: wp.vec3, hi: wp.vec3, o_scaled: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> float:
+    """Entry distance of the ray into box [lo, hi], or FLT_BIG when it misses within [tmin, tmax].
+    o_scaled = o * inv_d (so each slab is one fused multiply-add)."""
+    tx0 = lo[0] * inv_d[0] - o_scaled[0]
+    tx1 = hi[0] * inv_d[0] - o_scaled[0]
+    ty0 = lo[1] * inv_d[1] - o_scaled[1]
+    ty1 = hi[1] * inv_d[1] - o_scaled[1]
+    tz0 = lo[2] * inv_d[2] - o_scaled[2]
+    tz1 = hi[2] * inv_d[2] - o_scaled[2]
+    t_near = wp.max(wp.max(wp.min(tx0, tx1), wp.min(ty0, ty1)), wp.max(wp.min(tz0, tz1), tmin))
+    # 1 + 2 ulp widening of the exit keeps hits on box faces robust (Ize 2013)
+    t_far = wp.min(wp.min(wp.max(tx0, tx1), wp.max(ty0, ty1)), wp.min(wp.max(tz0, tz1), tmax)) * 1.00000024
+    return wp.where(t_near <= t_far, t_near, FLT_BIG)

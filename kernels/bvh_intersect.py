@@ -1,0 +1,37 @@
+"""Batch ray queries over arrays (tests, benchmarks, wavefront stages): intersect_closest writes one Hit per
+ray, intersect_shadow one 0/1 flag per ray. Rays are (origin, direction) arrays plus tmin/tmax/time arrays.
+"""
+
+import warp as wp
+
+from luxwarp.kernels.bvh_traverse import Accel, Hit, trace_closest, trace_shadow
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.kernel
+def intersect_closest(
+    accel: Accel,
+    origins: wp.array(dtype=wp.vec3),
+    directions: wp.array(dtype=wp.vec3),
+    tmin: wp.array(dtype=float),
+    tmax: wp.array(dtype=float),
+    time: wp.array(dtype=float),
+    hits: wp.array(dtype=Hit),
+):
+    i = wp.tid()
+    hits[i] = trace_closest(accel, origins[i], directions[i], tmin[i], tmax[i], time[i])
+
+
+@wp.kernel
+def intersect_shadow(
+    accel: Accel,
+    origins: wp.array(dtype=wp.vec3),
+    directions: wp.array(dtype=wp.vec3),
+    tmin: wp.array(dtype=float),
+    tmax: wp.array(dtype=float),
+    time: wp.array(dtype=float),
+    occluded: wp.array(dtype=wp.int32),
+):
+    i = wp.tid()
+    occluded[i] = trace_shadow(accel, origins[i], directions[i], tmin[i], tmax[i], time[i])

@@ -1,0 +1,221 @@
+"""Two-level BVH traversal: trace_closest / trace_shadow over instances (top level) of triangle meshes and
+quadrics (bottom level). In: an Accel struct (luxwarp.accel.build_accel(...).device_struct()) and a ray
+(o, d, tmin, tmax, time); out: a Hit record (closest) or 0/1 (shadow). Ordered (near-first) traversal of BVH2
+nodes with both child boxes in the parent; one stack for both levels, a return mark between them.
+"""
+
+import warp as wp
+
+from luxwarp.kernels.bvh_common import FLT_BIG, RETURN_MARK, STACK_SIZE, StackVec, safe_inverse, slab_entry
+from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
+from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
+
+try:  # engineer H5's analytic quadrics; the sphere-only stand-in until that module exists
+    from luxwarp.kernels.quadrics import intersect_quadric
+except ImportError:
+    from luxwarp.kernels.bvh_quadric_standin import intersect_quadric
+
+wp.set_module_options({"enable_backward": False})
+
+KIND_TRIANGLE = wp.constant(0)
+KIND_QUADRIC = wp.constant(1)
+
+
+@wp.struct
+class Accel:
+    blas_bounds: wp.array(dtype=wp.vec4)  # triangle trees of all meshes, 3 vec4 per node (bvh_common.py)
+    blas_child: wp.array(dtype=wp.vec2i)  # encoded child references per node
+    blas_root: wp.array(dtype=wp.int32)  # per mesh: encoded root reference (-1 = empty mesh)
+    tri_verts: wp.array(dtype=wp.vec3)  # 3 vertices per triangle slot (object space, sorted order)
+    tri_prim: wp.array(dtype=wp.int32)  # per slot: triangle index within its mesh
+    tlas_bounds: wp.array(dtype=wp.vec4)  # instance tree, same layout
+    tlas_child: wp.array(dtype=wp.vec2i)
+    tlas_order: wp.array(dtype=wp.int32)  # per instance slot: instance index
+    tlas_root: int  # encoded root of the instance tree
+    inst_kind: wp.array(dtype=wp.int32)  # KIND_TRIANGLE (geom = mesh id) or KIND_QUADRIC (geom = quadric id)
+    inst_geom: wp.array(dtype=wp.int32)
+    inst_from_world: wp.array(dtype=wp.mat44)  # static instances (identity placeholder for motion ones)
+    world_from_inst: wp.array(dtype=wp.mat44)
+    inst_motion: wp.array(dtype=wp.int32)  # -1 static, else index into the motion arrays
+    motion_time: wp.array(dtype=wp.vec2)  # (t0, t1)
+    motion_translate: wp.array(dtype=wp.vec3)  # 2 per motion record: start, end
+    motion_rotate: wp.array(dtype=wp.quat)
+    motion_scale: wp.array(dtype=wp.vec3)
+    quad_kind: wp.array(dtype=wp.int32)  # per quadric: QUADRIC_* kind of kernels/quadrics.py
+    quad_params: wp.array2d(dtype=float)  # per quadric: 8 parameters (object space)
+    overflow: wp.array(dtype=wp.int32)  # [0] counts traversals that would have overflowed (never by design)
+
+
+@wp.struct
+class Hit:
+    t: float  # ray parameter of the hit; -1 on a miss
+    hit: int  # 1 hit, 0 miss
+    inst: int  # instance index
+    geom: int  # mesh id (kind 0) or quadric id (kind 1)
+    prim: int  # triangle index within the mesh, or the quadric id
+    u: float  # triangle: weight of vertex 1; quadric: its (u, v)
+    v: float  # triangle: weight of vertex 2
+    kind: int  # KIND_TRIANGLE or KIND_QUADRIC
+
+
+@wp.func
+def instance_from_world(accel: Accel, inst: int, time: float) -> wp.mat44:
+    m = accel.inst_motion[inst]
+    if m < 0:
+        return accel.inst_from_world[inst]
+    return motion_instance_from_world(
+        accel.motion_time[m], accel.motion_translate[2 * m], accel.motion_translate[2 * m + 1],
+        accel.motion_rotate[2 * m], accel.motion_rotate[2 * m + 1], accel.motion_scale[2 * m],
+        accel.motion_scale[2 * m + 1], time,
+    )  # fmt: skip
+
+
+@wp.func
+def world_from_instance(accel: Accel, inst: int, time: float) -> wp.mat44:
+    """The instance's object-to-world matrix at the given time (for normals and shading frames)."""
+    m = accel.inst_motion[inst]
+    if m < 0:
+        return accel.world_from_inst[inst]
+    return motion_world_from_instance(
+        accel.motion_time[m], accel.motion_translate[2 * m], accel.motion_translate[2 * m + 1],
+        accel.motion_rotate[2 * m], accel.motion_rotate[2 * m + 1], accel.motion_scale[2 * m],
+        accel.motion_scale[2 * m + 1], time,
+    )  # fmt: skip
+
+
+@wp.func
+def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int) -> Hit:
+    hit = Hit()
+    hit.t = -1.0
+    hit.inst = -1
+    best_t = tmax
+    stack = StackVec()
+    sp = int(0)
+    level = int(0)  # 0: instance tree, 1: inside the triangle tree of instance `inst`
+    inst = int(-1)
+    ro = o
+    rd = d
+    inv_d = safe_inverse(rd)
+    o_scaled = wp.cw_mul(ro, inv_d)
+    shear = make_ray_shear(ro, rd)
+    cur = accel.tlas_root
+    while True:
+        if cur == RETURN_MARK:  # back to the world ray
+            level = 0
+            ro = o
+            rd = d
+            inv_d = safe_inverse(rd)
+            o_scaled = wp.cw_mul(ro, inv_d)
+        elif cur >= 0:  # inner node: order the children by entry distance
+            b0 = wp.vec4()
+            b1 = wp.vec4()
+            b2 = wp.vec4()
+            ch = wp.vec2i()
+            if level == 0:
+                b0 = accel.tlas_bounds[3 * cur]
+                b1 = accel.tlas_bounds[3 * cur + 1]
+                b2 = accel.tlas_bounds[3 * cur + 2]
+                ch = accel.tlas_child[cur]
+            else:
+                b0 = accel.blas_bounds[3 * cur]
+                b1 = accel.blas_bounds[3 * cur + 1]
+                b2 = accel.blas_bounds[3 * cur + 2]
+                ch = accel.blas_child[cur]
+            t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o_scaled, inv_d, tmin, best_t)
+            t1 = slab_entry(wp.vec3(b1[2], b1[3], b2[0]), wp.vec3(b2[1], b2[2], b2[3]), o_scaled, inv_d, tmin, best_t)
+            if t0 < FLT_BIG and t1 < FLT_BIG:
+                if sp >= STACK_SIZE:
+                    wp.atomic_add(accel.overflow, 0, 1)
+                    return hit
+                if t1 < t0:
+                    stack[sp] = ch[0]
+                    cur = ch[1]
+                else:
+                    stack[sp] = ch[1]
+                    cur = ch[0]
+                sp += 1
+                continue
+            if t0 < FLT_BIG:
+                cur = ch[0]
+                continue
+            if t1 < FLT_BIG:
+                cur = ch[1]
+                continue
+        else:  # leaf
+            code = -cur - 1
+            first = code >> 4
+            cnt = code & 15
+            if level == 1:
+                for k in range(first, first + cnt):
+                    r = intersect_triangle(shear, accel.tri_verts[3 * k], accel.tri_verts[3 * k + 1],
+                                           accel.tri_verts[3 * k + 2], tmin, best_t)  # fmt: skip
+                    if r[0] >= 0.0:
+                        best_t = r[0]
+                        hit.t = r[0]
+                        hit.hit = 1
+                        hit.inst = inst
+                        hit.geom = -1  # filled below from the instance
+                        hit.prim = accel.tri_prim[k]
+                        hit.u = r[1]
+                        hit.v = r[2]
+                        hit.kind = KIND_TRIANGLE
+                        if any_hit == 1:
+                            return hit
+            elif cnt > 0:  # one instance of the leaf now, the rest later
+                if sp + 2 >= STACK_SIZE:
+                    wp.atomic_add(accel.overflow, 0, 1)
+                    return hit
+                if cnt > 1:
+                    stack[sp] = -((first + 1) * 16 + cnt - 1) - 1
+                    sp += 1
+                inst = accel.tlas_order[first]
+                xf = instance_from_world(accel, inst, time)
+                io = wp.transform_point(xf, o)
+                idir = wp.transform_vector(xf, d)
+                geom = accel.inst_geom[inst]
+                if accel.inst_kind[inst] == KIND_QUADRIC:
+                    r = intersect_quadric(accel.quad_kind[geom], accel.quad_params, geom, io, idir, tmin, best_t)
+                    if r[0] >= 0.0 and r[0] < best_t:
+                        best_t = r[0]
+                        hit.t = r[0]
+                        hit.hit = 1
+                        hit.inst = inst
+                        hit.geom = geom
+                        hit.prim = geom
+                        hit.u = r[1]
+                        hit.v = r[2]
+                        hit.kind = KIND_QUADRIC
+                        if any_hit == 1:
+                            return hit
+                else:
+                    root = accel.blas_root[geom]
+                    if root != -1:
+                        stack[sp] = RETURN_MARK
+                        sp += 1
+                        level = 1
+                        ro = io
+                        rd = idir
+                        inv_d = safe_inverse(rd)
+                        o_scaled = wp.cw_mul(ro, inv_d)
+                        shear = make_ray_shear(ro, rd)
+                        cur = root
+                        continue
+        if sp == 0:
+            break
+        sp -= 1
+        cur = stack[sp]
+    if hit.hit == 1 and hit.kind == KIND_TRIANGLE:
+        hit.geom = accel.inst_geom[hit.inst]
+    return hit
+
+
+@wp.func
+def trace_closest(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
+    """Closest hit with t in (tmin, tmax); Hit.hit == 0 (t = -1) on a miss."""
+    return traverse(accel, o, d, tmin, tmax, time, 0)
+
+
+@wp.func
+def trace_shadow(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
+    """1 if anything is hit with t in (tmin, tmax) (any hit, early exit), else 0."""
+    return traverse(accel, o, d, tmin, tmax, time, 1).hit

@@ -1,0 +1,333 @@
+"""Host API of luxwarp's own two-level BVH: build_accel(device, meshes, quadrics, instances) -> Accel.
+Meshes (object-space triangles) are the bottom level, all built together on the device in one LBVH pass;
+instances (static or moving) of meshes and quadrics are the top level. Accel.device_struct() is the
+kernels.bvh_traverse.Accel struct that trace_closest / trace_shadow take.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+KIND_MESH = 0
+KIND_QUADRIC = 1
+MOTION_BOUND_SAMPLES = 33  # times at which a moving instance's box is sampled (plus a chord margin)
+
+
+@dataclass
+class MeshInput:
+    """One bottom-level structure: positions (N,3) float32 and indices (M,3) int32, object space."""
+
+    positions: np.ndarray
+    indices: np.ndarray
+
+
+@dataclass
+class QuadricInput:
+    """Quadric primitives: kinds (Q,) int32 (kernels/quadrics.py QUADRIC_*), params (Q,8) float32.
+    bounds (Q,2,3): object-space boxes (lo, hi); world_from_object (Q,4,4): used for the automatic
+    instances when build_accel gets instances=None."""
+
+    kinds: np.ndarray
+    params: np.ndarray
+    bounds: np.ndarray | None = None
+    world_from_object: np.ndarray | None = None
+
+
+@dataclass
+class InstanceInput:
+    """One top-level entry. kind KIND_MESH: geom = mesh index; KIND_QUADRIC: geom = quadric index.
+    world_from_instance_end set = a MotionInstance, interpolated over [time0, time1] (clamped)."""
+
+    geom: int
+    world_from_instance: np.ndarray
+    kind: int = KIND_MESH
+    world_from_instance_end: np.ndarray | None = None
+    time0: float = 0.0
+    time1: float = 1.0
+
+
+def decompose(m):
+    """4x4 affine -> (translation (3,), quaternion (x,y,z,w), scale (3,)); shear and perspective dropped,
+    as LuxRender 0.8's motion system. A mirror goes into the scale (negative along x)."""
+    m = np.asarray(m, dtype=np.float64)
+    a = m[:3, :3].copy()
+    cols = [a[:, 0], a[:, 1], a[:, 2]]
+    scale = np.zeros(3)
+    scale[0] = np.linalg.norm(cols[0])
+    c0 = cols[0] / scale[0]
+    c1 = cols[1] - np.dot(c0, cols[1]) * c0
+    scale[1] = np.linalg.norm(c1)
+    c1 /= scale[1]
+    c2 = cols[2] - np.dot(c0, cols[2]) * c0 - np.dot(c1, cols[2]) * c1
+    scale[2] = np.linalg.norm(c2)
+    c2 /= scale[2]
+    r = np.stack([c0, c1, c2], 1)
+    if np.linalg.det(r) < 0.0:
+        r[:, 0] = -r[:, 0]
+        scale[0] = -scale[0]
+    return m[:3, 3].copy(), _matrix_to_quat(r), scale
+
+
+def _matrix_to_quat(r):
+    tr = np.trace(r)
+    if tr > 0.0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
+        q = [0.0, 0.0, 0.0, (r[k, j] - r[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (r[j, i] + r[i, j]) / s
+        q[k] = (r[k, i] + r[i, k]) / s
+    q = np.asarray(q)
+    return q / np.linalg.norm(q)
+
+
+def _quat_to_matrix(q):
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])  # fmt: skip
+
+
+def _slerp(q0, q1, f):
+    c = float(np.dot(q0, q1))
+    if c < 0.0:
+        q1, c = -q1, -c
+    if c > 0.9995:
+        q = (1 - f) * q0 + f * q1
+    else:
+        th = np.arccos(min(c, 1.0))
+        q = (np.sin((1 - f) * th) * q0 + np.sin(f * th) * q1) / np.sin(th)
+    return q / np.linalg.norm(q)
+
+
+def interpolate_transform(start, end, f):
+    """The motion-interpolated 4x4 matrix at fraction f in [0,1] (host mirror of kernels/bvh_instance.py)."""
+    t0, q0, s0 = decompose(start)
+    t1, q1, s1 = decompose(end)
+    m = np.eye(4)
+    m[:3, :3] = _quat_to_matrix(_slerp(q0, q1, f)) * ((1 - f) * s0 + f * s1)[None, :]
+    m[:3, 3] = (1 - f) * t0 + f * t1
+    return m
+
+
+def transform_box(m, lo, hi):
+    """World box of the object box [lo, hi] under the affine matrix m (centre / extent form)."""
+    c = 0.5 * (lo + hi)
+    e = 0.5 * (hi - lo)
+    return m[:3, :3] @ c + m[:3, 3] - np.abs(m[:3, :3]) @ e, m[:3, :3] @ c + m[:3, 3] + np.abs(m[:3, :3]) @ e
+
+
+def motion_box(inst, lo, hi):
+    """Conservative box swept by a moving instance: boxes at sampled times, widened by the largest chord
+    error of the rotation between samples."""
+    lows, highs = [], []
+    for f in np.linspace(0.0, 1.0, MOTION_BOUND_SAMPLES):
+        m = interpolate_transform(inst.world_from_instance, inst.world_from_instance_end, f)
+        a, b = transform_box(m, lo, hi)
+        lows.append(a)
+        highs.append(b)
+    _, q0, s0 = decompose(inst.world_from_instance)
+    _, q1, s1 = decompose(inst.world_from_instance_end)
+    angle = 2.0 * np.arccos(min(1.0, abs(float(np.dot(q0, q1)))))
+    step = angle / (MOTION_BOUND_SAMPLES - 1)
+    radius = 0.5 * np.linalg.norm(hi - lo) + np.linalg.norm(0.5 * (hi + lo))
+    margin = radius * max(np.abs(s0).max(), np.abs(s1).max()) * (1.0 - np.cos(0.5 * step)) * 1.01
+    return np.min(lows, 0) - margin, np.max(highs, 0) + margin
+
+
+def _default_quadric_bounds(kind, params):
+    """Object-space box of a quadric when the caller gave none: engineer H5's helper when present, else the
+    full sphere of radius params[0] (the stand-in's shape)."""
+    try:
+        from luxwarp.geometry.shapes import quadric_bounds
+    except ImportError:
+        r = abs(float(params[0]))
+        return np.array([-r, -r, -r]), np.array([r, r, r])
+    lo, hi = quadric_bounds(int(kind), np.asarray(params))
+    return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+
+
+class Accel:
+    """Built acceleration structure: device arrays (kept alive here), the device struct and statistics."""
+
+    def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances):
+        self.device = device
+        self._struct = struct
+        self.blas_tree = blas_tree
+        self.tlas_tree = tlas_tree
+        self.n_meshes = n_meshes
+        self.n_instances = n_instances
+        self._stats = None
+
+    def device_struct(self):
+        return self._struct
+
+    def stats(self):
+        """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""
+        if self._stats is None:
+            from luxwarp.kernels.bvh_tree import tree_stats
+
+            roots = self.blas_tree.roots.numpy() if self.n_meshes else np.zeros(0, np.int32)
+            blas = [tree_stats(self.blas_tree, int(r)) for r in roots]
+            tlas = tree_stats(self.tlas_tree, int(self._struct.tlas_root))
+            depth_b = max([s["depth"] for s in blas], default=0)
+            self._stats = {
+                "depth": tlas["depth"] + depth_b,
+                "blas_depth": depth_b,
+                "tlas_depth": tlas["depth"],
+                "nodes": sum(s["nodes"] for s in blas) + tlas["nodes"],
+                "leaves": sum(s["leaves"] for s in blas) + tlas["leaves"],
+                "triangles": self.blas_tree.n_prims,
+                "instances": self.n_instances,
+                "blas_sah": [s["sah"] for s in blas],
+                "tlas_sah": tlas["sah"],
+            }
+        return self._stats
+
+    def sah_cost(self, mesh=0):
+        """SAH cost (traversal 1, intersection 1) of one mesh's tree."""
+        return self.stats()["blas_sah"][mesh]
+
+    def overflow_count(self):
+        """Traversals stopped by a full stack (0 by construction; nonzero would be a bug)."""
+        return int(self._struct.overflow.numpy()[0])
+
+
+def build_accel(device, meshes, quadrics=None, instances=None, max_leaf=None):
+    """Build the two-level BVH on `device` ("cpu" / "cuda:0"). instances=None: one identity instance per
+    mesh plus one per quadric (with its world_from_object). Rebuild = call again (no refit)."""
+    import warp as wp
+
+    meshes = list(meshes or [])
+    pts, idx, seg, seg_first = _concatenate(meshes)
+    with wp.ScopedDevice(device):
+        points = wp.array(pts, dtype=wp.vec3)
+        indices = wp.array(idx, dtype=wp.int32)
+        seg_d = wp.array(seg, dtype=wp.int32)
+        seg_first_d = wp.array(seg_first, dtype=wp.int32)
+        blas = build_blas_device(points, indices, seg_d, seg_first_d, len(meshes), max_leaf)
+        return _finish(device, blas, meshes, quadrics, instances)
+
+
+def _concatenate(meshes):
+    counts = [len(np.asarray(m.indices).reshape(-1, 3)) for m in meshes]
+    offsets = np.cumsum([0] + [len(np.asarray(m.positions).reshape(-1, 3)) for m in meshes])
+    pts = np.concatenate([np.asarray(m.positions, np.float32).reshape(-1, 3) for m in meshes] or [np.zeros((0, 3))])
+    idx = [np.asarray(m.indices, np.int64).reshape(-1, 3) + offsets[i] for i, m in enumerate(meshes)]
+    idx = np.concatenate(idx or [np.zeros((0, 3), np.int64)]).astype(np.int32).reshape(-1)
+    seg = np.repeat(np.arange(len(meshes), dtype=np.int32), counts)
+    seg_first = np.cumsum([0] + counts)[:-1].astype(np.int32) if meshes else np.zeros(1, np.int32)
+    return pts.astype(np.float32), idx, seg, seg_first
+
+
+def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None):
+    """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather."""
+    import warp as wp
+
+    from luxwarp.kernels import bvh_build
+    from luxwarp.kernels.bvh_tree import build_tree
+
+    n = indices.shape[0] // 3
+    lower = wp.empty(max(n, 1), dtype=wp.vec3)
+    upper = wp.empty(max(n, 1), dtype=wp.vec3)
+    if n:
+        wp.launch(bvh_build.compute_triangle_bounds, n, inputs=[points, indices], outputs=[lower, upper])
+    tree = build_tree(lower[:n], upper[:n], seg, max(n_meshes, 1), points.device, max_leaf=max_leaf or 8)
+    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec3)
+    tri_prim = wp.empty(max(n, 1), dtype=wp.int32)
+    if n:
+        wp.launch(bvh_build.gather_triangles, n, inputs=[tree.order, points, indices, seg, seg_first],
+                  outputs=[tri_verts, tri_prim])  # fmt: skip
+    return tree, tri_verts, tri_prim
+
+
+def _default_instances(meshes, quadrics):
+    insts = [InstanceInput(i, np.eye(4)) for i in range(len(meshes))]
+    if quadrics is not None:
+        w = quadrics.world_from_object
+        for q in range(len(quadrics.kinds)):
+            insts.append(InstanceInput(q, np.eye(4) if w is None else np.asarray(w[q]), KIND_QUADRIC))
+    return insts
+
+
+def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
+    """Per instance: matrices, motion records and world boxes (numpy)."""
+    n = len(instances)
+    inv = np.tile(np.eye(4, dtype=np.float32), (max(n, 1), 1, 1))
+    fwd = inv.copy()
+    motion = np.full(max(n, 1), -1, np.int32)
+    m_time, m_tr, m_rot, m_sc = [], [], [], []
+    lows = np.zeros((max(n, 1), 3))
+    highs = np.zeros((max(n, 1), 3))
+    for i, inst in enumerate(instances):
+        lo, hi = (blas_lo[inst.geom], blas_hi[inst.geom]) if inst.kind == KIND_MESH else (quad_lo[inst.geom], quad_hi[inst.geom])
+        if not np.all(lo <= hi):  # empty mesh: a point box, never entered (its root is empty)
+            lo = hi = np.zeros(3)
+        m0 = np.asarray(inst.world_from_instance, np.float64)
+        if inst.world_from_instance_end is None:
+            fwd[i] = m0
+            inv[i] = np.linalg.inv(m0)
+            lows[i], highs[i] = transform_box(m0, lo, hi)
+            continue
+        motion[i] = len(m_time)
+        m_time.append((inst.time0, inst.time1))
+        for m in (m0, inst.world_from_instance_end):
+            t, q, s = decompose(m)
+            m_tr.append(t)
+            m_rot.append(q)
+            m_sc.append(s)
+        lows[i], highs[i] = motion_box(inst, lo, hi)
+    motion_arrays = (np.asarray(m_time or [(0, 1)], np.float32), np.asarray(m_tr or [(0, 0, 0)] * 2, np.float32),
+                     np.asarray(m_rot or [(0, 0, 0, 1)] * 2, np.float32), np.asarray(m_sc or [(1, 1, 1)] * 2, np.float32))
+    return fwd, inv, motion, motion_arrays, lows[:n], highs[:n]
+
+
+def _finish(device, blas, meshes, quadrics, instances):
+    import warp as wp
+
+    from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
+    from luxwarp.kernels.bvh_tree import build_tree
+
+    tree, tri_verts, tri_prim = blas
+    if instances is None:
+        instances = _default_instances(meshes, quadrics)
+    n_q = 0 if quadrics is None else len(quadrics.kinds)
+    kinds = np.zeros(1, np.int32) if not n_q else np.asarray(quadrics.kinds, np.int32)
+    params = np.zeros((1, 8), np.float32) if not n_q else np.asarray(quadrics.params, np.float32).reshape(n_q, -1)
+    quad_lo, quad_hi = np.zeros((max(n_q, 1), 3)), np.zeros((max(n_q, 1), 3))
+    for q in range(n_q):
+        if quadrics.bounds is not None:
+            quad_lo[q], quad_hi[q] = np.asarray(quadrics.bounds[q][0]), np.asarray(quadrics.bounds[q][1])
+        else:
+            quad_lo[q], quad_hi[q] = _default_quadric_bounds(kinds[q], params[q])
+    blas_lo = tree.seg_lower.numpy().astype(np.float64)
+    blas_hi = tree.seg_upper.numpy().astype(np.float64)
+    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
+    n_i = len(instances)
+    tlas = build_tree(wp.array(lows.astype(np.float32), dtype=wp.vec3, device=device),
+                      wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
+                      wp.zeros(n_i, dtype=wp.int32, device=device), 1, device, max_leaf=1)  # fmt: skip
+    s = AccelStruct()
+    s.blas_bounds, s.blas_child, s.blas_root = tree.bounds, tree.child, tree.roots
+    s.tri_verts, s.tri_prim = tri_verts, tri_prim
+    s.tlas_bounds, s.tlas_child, s.tlas_order = tlas.bounds, tlas.child, tlas.order
+    s.tlas_root = int(tlas.roots.numpy()[0])
+    s.inst_kind = wp.array(np.array([i.kind for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
+    s.inst_geom = wp.array(np.array([i.geom for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
+    s.inst_from_world = wp.array(inv.astype(np.float32), dtype=wp.mat44, device=device)
+    s.world_from_inst = wp.array(fwd.astype(np.float32), dtype=wp.mat44, device=device)
+    s.inst_motion = wp.array(motion, dtype=wp.int32, device=device)
+    s.motion_time = wp.array(m_time, dtype=wp.vec2, device=device)
+    s.motion_translate = wp.array(m_tr, dtype=wp.vec3, device=device)
+    s.motion_rotate = wp.array(m_rot, dtype=wp.quat, device=device)
+    s.motion_scale = wp.array(m_sc, dtype=wp.vec3, device=device)
+    s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
+    s.quad_params = wp.array(params, dtype=float, device=device)
+    s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
+    return Accel(device, s, tree, tlas, len(meshes), n_i)
