@@ -232,3 +232,35 @@ def test_realistic_camera_renders_black(device):
     *_, weight, valid = rays(cam, [[5, 5]], device)
     assert valid[0] == 0 and weight[0] == 0
     assert any("realistic" in w.message for w in diag.warnings)
+
+
+def test_translating_camera_moves_linearly_in_shutter_time(device):
+    start = look_at([0, 0, 0], [0, 1, 0], [0, 0, 1])
+    end = look_at([2, 0, 1], [2, 1, 1], [0, 0, 1])
+    c = camera(world_from_camera=start, shutteropen=1.0, shutterclose=3.0)
+    c.world_from_camera_end = end
+    cam = make_camera(c, 10, 10)
+    assert cam.motion == 1
+    o, d, *_, t, _, _ = rays(cam, [[5, 5]] * 3, device, time=[0.0, 0.25, 0.5])
+    np.testing.assert_allclose(t, [1.0, 1.5, 2.0], atol=1e-6)
+    np.testing.assert_allclose(o, [[0, 0, 0], [0.5, 0, 0.25], [1, 0, 0.5]], atol=1e-5)
+    np.testing.assert_allclose(d, [[0, 1, 0]] * 3, atol=1e-5)
+    static = camera(world_from_camera=start)
+    static.world_from_camera_end = start.copy()
+    assert make_camera(static, 10, 10).motion == 0  # same decomposition: no motion (0.8)
+
+
+def test_device_ray_matches_the_host_pinhole_ray(device):
+    from luxwarp.render.camera import pinhole_ray
+
+    w = look_at([3, -2, 1], [0, 0.5, 0.2], [0, 0, 1]) @ np.diag([2.0, 2.0, 2.0, 1.0])  # scaled camera
+    cam = make_camera(camera(world_from_camera=w, fov=70.0, hither=0.1, yon=50.0), 90, 40)
+    px = [[3.5, 7.25], [80.0, 39.0], [45.0, 20.0]]
+    o, d, tmin, tmax, *_ = rays(cam, px, device)
+    for i, (x, y) in enumerate(px):
+        ho, hd, hmin, hmax = pinhole_ray(cam, x, y)
+        np.testing.assert_allclose(o[i], ho, atol=1e-5)
+        np.testing.assert_allclose(d[i], hd, atol=1e-6)
+        np.testing.assert_allclose([tmin[i], tmax[i]], [hmin, hmax], rtol=1e-5)
+    # scaling the camera keeps the clip planes at hither/yon camera units along the view axis
+    np.testing.assert_allclose(tmin[2] * d[2] @ (w[:3, 2] / 2.0), 0.2, rtol=1e-5)
