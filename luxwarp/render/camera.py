@@ -142,7 +142,8 @@ def make_camera(camera, xresolution, yresolution=None, diagnostics: Diagnostics 
             diag.warning(p.loc, f'"screenwindow" needs exactly 4 values, got {len(p.values)}; ignored (as 0.8)')
     cam.screen = _vec4(window)
     # fov outside (0, 180) is the registry's warning; the same tan() as 0.8 then flips/zooms
-    cam.tan_half_fov = math.tan(math.radians(_value(camera, "fov", "float", 90.0)) / 2.0)
+    fov = _value(camera, "fov", "float", 90.0) if type_name == "perspective" else 90.0
+    cam.tan_half_fov = math.tan(math.radians(fov) / 2.0)
 
     # -- clipping ----------------------------------------------------------------------------
     hither = _value(camera, "hither", "float", 1e-3)
