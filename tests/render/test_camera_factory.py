@@ -8,8 +8,8 @@ import pytest
 
 from luxwarp.lxs.errors import Diagnostics, FileLoc
 from luxwarp.lxs.params import Param, ParamSet
-from luxwarp.render.camera import (apply_autofocus, autofocus_distance, autofocus_raster, decompose, default_screen_window,
-                                   make_camera, pinhole_ray, wants_autofocus)
+from luxwarp.render.camera import (apply_autofocus, autofocus_distance, autofocus_raster, decompose,
+                                   default_screen_window, make_camera, pinhole_ray, wants_autofocus)
 from luxwarp.scene.description import Camera
 
 
