@@ -1,0 +1,200 @@
+"""Stages shared by the surface integrators (path.py, direct.py): camera sample,
+direct lighting with the light strategies, environment emission, shadow rays
+through null surfaces and the per-light-group accumulator written to the film.
+In: the device structs (Accel, SceneShading, MaterialTable, LightTable,
+SpectrumTables, CameraParams, SamplerParams, FilmDevice); out: film samples.
+"""
+
+import warp as wp
+
+from ..camera import CameraParams, CameraRay, generate_camera_ray
+from ..film import FilmDevice, film_add_sample
+from ..lights import (STRATEGY_ALL, LightTable, area_le, env_le, sample_light)
+from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
+from ..samplers.sampler import SamplerParams, sampler_get
+from ..scene_data import SceneShading, SurfacePoint
+from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
+from ._deps import Accel, trace_closest, trace_shadow
+
+wp.set_module_options({"enable_backward": False})
+
+MAX_GROUPS = wp.constant(8)
+GroupAcc = wp.types.matrix(shape=(8, 4), dtype=float)  # radiance per light group x wavelength
+
+RR_EFFICIENCY = wp.constant(0)
+RR_PROBABILITY = wp.constant(1)
+RR_NONE = wp.constant(2)
+
+FIRST_FREE_DIM = wp.constant(6)  # 0-1 pixel, 2-3 lens, 4 time, 5 wavelengths
+SHADOW_DIMS = wp.constant(4)  # per shadow ray: light pick, primitive pick, (u1, u2)
+BOUNCE_DIMS = wp.constant(4)  # per vertex: BSDF (u1, u2), RR, spare
+MAX_NULL_CROSSINGS = wp.constant(32)
+FAR = wp.constant(1.0e30)
+
+
+@wp.struct
+class IntegratorParams:
+    max_depth: int
+    rr_strategy: int  # RR_*
+    rr_continue: float
+    include_env: int
+    groups: int  # light groups on the film (<= MAX_GROUPS)
+    dims_per_bounce: int  # BOUNCE_DIMS + SHADOW_DIMS * shadow rays per vertex
+    x0: int  # sample extent origin (raster pixels) and width
+    y0: int
+    width: int
+    sample_start: int  # sample index of this launch's first sample of every pixel
+    spp: int  # samples per pixel in this launch
+
+
+@wp.struct
+class EyeSample:
+    ray: CameraRay
+    x: float  # raster position
+    y: float
+    lam: wp.vec4
+    pixel: int  # extent index (the sampler's pixel id)
+    index: int  # sample index
+
+
+@wp.func
+def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=int),
+               ip: IntegratorParams, tid: int) -> EyeSample:
+    es = EyeSample()
+    es.pixel = order[tid / ip.spp]
+    es.index = ip.sample_start + tid % ip.spp
+    px = es.pixel % ip.width
+    py = es.pixel / ip.width
+    es.x = float(ip.x0 + px) + sampler_get(sampler, es.pixel, es.index, 0)
+    es.y = float(ip.y0 + py) + sampler_get(sampler, es.pixel, es.index, 1)
+    es.ray = generate_camera_ray(cam, es.x, es.y, sampler_get(sampler, es.pixel, es.index, 2),
+                                 sampler_get(sampler, es.pixel, es.index, 3),
+                                 sampler_get(sampler, es.pixel, es.index, 4))
+    es.lam = sample_wavelengths(sampler_get(sampler, es.pixel, es.index, 5))
+    return es
+
+
+@wp.func
+def add_group(acc: GroupAcc, g: int, v: wp.vec4) -> GroupAcc:
+    gi = wp.min(g, MAX_GROUPS - 1)
+    for i in range(4):
+        acc[gi, i] = acc[gi, i] + v[i]
+    return acc
+
+
+@wp.func
+def deposit(film: FilmDevice, spectra: SpectrumTables, ip: IntegratorParams, lam: wp.vec4,
+            acc: GroupAcc, x: float, y: float, alpha: float, z: float):
+    """One film sample per light group (every group gets weight, as 0.8 does)."""
+    for g in range(ip.groups):
+        v = wp.vec4(acc[g, 0], acc[g, 1], acc[g, 2], acc[g, 3])
+        film_add_sample(film, g, x, y, spectrum_to_xyz(spectra, lam, v), alpha, z)
+
+
+@wp.func
+def ray_eps(p: wp.vec3) -> float:
+    return 1.0e-4 * wp.max(1.0, wp.max(wp.abs(p[0]), wp.max(wp.abs(p[1]), wp.abs(p[2]))))
+
+
+@wp.func
+def offset_origin(p: wp.vec3, ng: wp.vec3, w: wp.vec3) -> wp.vec3:
+    """p pushed off the surface to the side direction w leaves from."""
+    return p + ng * wp.where(wp.dot(ng, w) >= 0.0, ray_eps(p), -ray_eps(p))
+
+
+@wp.func
+def surface_material(sc: SceneShading, inst: int, geom: int, prim: int, kind: int) -> int:
+    if kind == 0:
+        if sc.inst_material[inst] >= 0:
+            return sc.inst_material[inst]
+        return sc.shape_material[sc.tri_shape[sc.mesh_tri_start[geom] + prim]]
+    return sc.shape_material[sc.q_shape[geom]]
+
+
+@wp.func
+def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, d: wp.vec3,
+               dist: float, time: float) -> int:
+    """1 if nothing but null surfaces lies on the segment (shadow rays pass null)."""
+    tmax = wp.where(dist >= FAR, FAR, dist * (1.0 - 1.0e-4) - ray_eps(o))
+    if sc.has_null == 0:
+        return 1 - trace_shadow(accel, o, d, 0.0, tmax, time)
+    t0 = float(0.0)
+    for _i in range(MAX_NULL_CROSSINGS):
+        h = trace_closest(accel, o, d, t0, tmax, time)
+        if h.hit == 0 or h.t > tmax:
+            return 1
+        if mats.kind[surface_material(sc, h.inst, h.geom, h.prim, h.kind)] != MATERIAL_NULL:
+            return 0
+        t0 = h.t + ray_eps(o + d * h.t)
+    return 0
+
+
+@wp.func
+def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                        spectra: SpectrumTables, sampler: SamplerParams, pixel: int, index: int,
+                        dim: int, l: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3,
+                        lam: wp.vec4, time: float) -> wp.vec4:
+    """Le f |cos| / pdf of one shadow ray towards light l (unweighted by the strategy)."""
+    ls = sample_light(lights, sc, spectra, l, sp.p, lam, sampler_get(sampler, pixel, index, dim + 1),
+                      sampler_get(sampler, pixel, index, dim + 2),
+                      sampler_get(sampler, pixel, index, dim + 3))
+    if ls.valid == 0:
+        return wp.vec4(0.0)
+    f = bsdf_eval(mats, m, kd, sp.ns, sp.ng, wo, ls.wi)
+    c = wp.cw_mul(f, ls.value)
+    if c[0] + c[1] + c[2] + c[3] <= 0.0:
+        return wp.vec4(0.0)
+    o = offset_origin(sp.p, sp.ng, ls.wi)
+    if unoccluded(accel, sc, mats, o, ls.wi, ls.dist, time) == 0:
+        return wp.vec4(0.0)
+    return c
+
+
+@wp.func
+def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                    spectra: SpectrumTables, sampler: SamplerParams, pixel: int, index: int,
+                    dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
+                    time: float, beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+    """Light strategy 'all' (every light, shadowraycount rays each, x 1/n) or
+    'one' (each ray picks a light uniformly, x nLights/n), 0.8's EstimateDirect
+    without MIS (matte is purely diffuse)."""
+    n = lights.shadow_rays
+    if lights.count == 0:
+        return acc
+    if lights.strategy == STRATEGY_ALL:
+        w = 1.0 / float(n)
+        for l in range(lights.count):
+            for r in range(n):
+                d0 = dim + SHADOW_DIMS * (l * n + r)
+                c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, pixel, index, d0,
+                                        l, sp, m, kd, wo, lam, time)
+                acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
+    else:
+        w = float(lights.count) / float(n)
+        for r in range(n):
+            d0 = dim + SHADOW_DIMS * r
+            u = sampler_get(sampler, pixel, index, d0)
+            l = wp.min(int(u * float(lights.count)), lights.count - 1)
+            c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, pixel, index, d0,
+                                    l, sp, m, kd, wo, lam, time)
+            acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
+    return acc
+
+
+@wp.func
+def add_environment(lights: LightTable, spectra: SpectrumTables, d: wp.vec3, lam: wp.vec4,
+                    beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+    """Le of every light an escaping ray sees (infinite, distant cones)."""
+    for k in range(lights.env_count):
+        l = lights.env[k]
+        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, env_le(lights, spectra, l, d, lam)))
+    return acc
+
+
+@wp.func
+def add_emission(lights: LightTable, spectra: SpectrumTables, sp: SurfacePoint, wo: wp.vec3,
+                 lam: wp.vec4, beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+    if sp.light < 0:
+        return acc
+    return add_group(acc, lights.group[sp.light], wp.cw_mul(beta, area_le(lights, spectra, sp.light,
+                                                                         sp.ng, wo, lam)))

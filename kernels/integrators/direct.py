@@ -1,0 +1,89 @@
+"""The `directlighting` surface integrator (luxrender-08-scene.md 5.3): at
+every hit add the surface's emission and direct light by the light strategy,
+then follow only specular lobes (here: null pass-through) while depth <
+maxdepth; escaping rays always see the environment lights.
+"""
+
+import warp as wp
+
+from ..camera import CameraParams
+from ..film import FilmDevice
+from ..lights import LightTable
+from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
+from ..samplers.sampler import SamplerParams
+from ..scene_data import SceneShading, surface_at
+from ..spectrum import SpectrumTables
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, GroupAcc, IntegratorParams, add_emission,
+               add_environment, deposit, direct_lighting, eye_sample, offset_origin)
+from ._deps import Accel, trace_closest
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.struct
+class DirectState:
+    o: wp.vec3
+    d: wp.vec3
+    tmin: float
+    tmax: float
+    depth: int
+    done: int
+    acc: GroupAcc
+    alpha: float
+    z: float
+
+
+@wp.func
+def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                  spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
+                  index: int, lam: wp.vec4, time: float, st: DirectState) -> DirectState:
+    h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, time)
+    one = wp.vec4(1.0)
+    if h.hit == 0 or h.t > st.tmax:
+        st.acc = add_environment(lights, spectra, st.d, lam, one, st.acc)
+        if st.depth == 0:
+            st.alpha = 0.0
+        st.done = 1
+        return st
+    if st.depth == 0:
+        st.z = h.t
+    sp = surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, st.o + st.d * h.t)
+    wo = -st.d
+    st.acc = add_emission(lights, spectra, sp, wo, lam, one, st.acc)
+    m = sp.material
+    if mats.kind[m] != MATERIAL_NULL:
+        kd = material_albedo(mats, spectra, m, lam)
+        dim = FIRST_FREE_DIM + st.depth * ip.dims_per_bounce + BOUNCE_DIMS
+        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, pixel, index, dim, sp,
+                                 m, kd, wo, lam, time, one, st.acc)
+        st.done = 1  # matte has no specular lobe to follow
+        return st
+    if st.depth >= ip.max_depth:
+        st.done = 1
+        return st
+    st.o = offset_origin(sp.p, sp.ng, st.d)  # null: specular transmission along the ray
+    st.tmin = 0.0
+    st.tmax = FAR
+    st.depth = st.depth + 1
+    return st
+
+
+@wp.kernel
+def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                  spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
+                  film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
+    tid = wp.tid()
+    es = eye_sample(cam, sampler, order, ip, tid)
+    st = DirectState()
+    st.o = es.ray.o
+    st.d = es.ray.d
+    st.tmin = es.ray.tmin
+    st.tmax = es.ray.tmax
+    st.alpha = 1.0
+    st.done = 1 - es.ray.valid
+    while st.done == 0:
+        st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.pixel, es.index,
+                           es.lam, es.ray.time, st)
+    if es.ray.valid == 0:
+        st.alpha = 0.0
+    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)

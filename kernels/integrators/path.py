@@ -1,0 +1,135 @@
+"""The `path` surface integrator (luxrender-08-scene.md 5.1): one thread per
+(pixel, sample); maxdepth counts every intersection (null ones too), emission
+is added only on camera / specular / pass-through paths, direct lighting at
+every vertex, Russian roulette (efficiency / probability / none) from the 5th
+scattering vertex. Out: one film sample per light group.
+"""
+
+import warp as wp
+
+from ..camera import CameraParams
+from ..film import FilmDevice
+from ..lights import LightTable
+from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_sample,
+                         material_albedo)
+from ..samplers.sampler import SamplerParams, sampler_get
+from ..scene_data import SceneShading, SurfacePoint, surface_at
+from ..spectrum import SpectrumTables, spectrum_mean
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, RR_EFFICIENCY, RR_PROBABILITY, GroupAcc,
+               IntegratorParams, add_emission, add_environment, deposit, direct_lighting,
+               eye_sample, offset_origin)
+from ._deps import Accel, trace_closest
+
+wp.set_module_options({"enable_backward": False})
+
+
+@wp.struct
+class PathState:
+    o: wp.vec3
+    d: wp.vec3
+    tmin: float
+    tmax: float
+    beta: wp.vec4  # path throughput
+    specular: int  # previous event specular (camera ray, pass-through keeps it)
+    vertices: int  # scattering (non pass-through) vertices so far
+    length: int  # intersections so far
+    done: int
+    acc: GroupAcc
+    alpha: float
+    z: float
+
+
+@wp.func
+def russian_roulette(ip: IntegratorParams, st: PathState, weight: wp.vec4, u: float) -> float:
+    """Continuation probability of this bounce (0 = terminate), 1 when RR is off."""
+    if st.vertices <= 3:
+        return 1.0
+    q = float(1.0)
+    if ip.rr_strategy == RR_EFFICIENCY:
+        q = wp.min(1.0, spectrum_mean(weight))
+    elif ip.rr_strategy == RR_PROBABILITY:
+        q = ip.rr_continue
+    if q < u:
+        return 0.0
+    return q
+
+
+@wp.func
+def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
+                 index: int, dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, st: PathState) -> PathState:
+    """Sample the BSDF, apply RR, move the ray to the new direction."""
+    wo = -st.d
+    bs = bsdf_sample(mats, m, kd, sp.ns, sp.ng, wo, sampler_get(sampler, pixel, index, dim),
+                     sampler_get(sampler, pixel, index, dim + 1))
+    if bs.kind == SAMPLE_NONE:
+        st.done = 1
+        return st
+    if bs.kind != SAMPLE_PASS:  # pass-through: no vertex, no RR, specular flag kept
+        q = russian_roulette(ip, st, bs.weight, sampler_get(sampler, pixel, index, dim + 2))
+        if q <= 0.0:
+            st.done = 1
+            return st
+        st.beta = wp.cw_mul(st.beta, bs.weight) / q
+        st.specular = 0
+        st.vertices = st.vertices + 1
+    st.o = offset_origin(sp.p, sp.ng, bs.wi)
+    st.d = bs.wi
+    st.tmin = 0.0
+    st.tmax = FAR
+    return st
+
+
+@wp.func
+def path_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
+                index: int, lam: wp.vec4, time: float, st: PathState) -> PathState:
+    """One intersection: escape / emission / depth test / direct light / scatter."""
+    h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, time)
+    if h.hit == 0 or h.t > st.tmax:
+        if st.specular != 0 and (ip.include_env != 0 or st.vertices > 0):
+            st.acc = add_environment(lights, spectra, st.d, lam, st.beta, st.acc)
+        if st.length == 0:
+            st.alpha = 0.0
+        st.done = 1
+        return st
+    if st.length == 0:
+        st.z = h.t
+    sp = surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, st.o + st.d * h.t)
+    wo = -st.d
+    if st.specular != 0:
+        st.acc = add_emission(lights, spectra, sp, wo, lam, st.beta, st.acc)
+    if st.length == ip.max_depth:
+        st.done = 1
+        return st
+    m = sp.material
+    kd = material_albedo(mats, spectra, m, lam)
+    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
+    if mats.kind[m] != MATERIAL_NULL:
+        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, pixel, index,
+                                 dim + BOUNCE_DIMS, sp, m, kd, wo, lam, time, st.beta, st.acc)
+    st = path_scatter(mats, sampler, ip, pixel, index, dim, sp, m, kd, st)
+    st.length = st.length + 1
+    return st
+
+
+@wp.kernel
+def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
+                film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
+    tid = wp.tid()
+    es = eye_sample(cam, sampler, order, ip, tid)
+    st = PathState()
+    st.o = es.ray.o
+    st.d = es.ray.d
+    st.tmin = es.ray.tmin
+    st.tmax = es.ray.tmax
+    st.beta = wp.vec4(es.ray.weight)
+    st.specular = 1
+    st.alpha = 1.0
+    st.done = 1 - es.ray.valid
+    while st.done == 0:
+        st = path_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.pixel, es.index, es.lam,
+                         es.ray.time, st)
+    if es.ray.valid == 0:
+        st.alpha = 0.0
+    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)

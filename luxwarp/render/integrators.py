@@ -1,0 +1,124 @@
+"""SurfaceIntegrator entity -> IntegratorSettings, and the launch of the path /
+directlighting kernels (kernels/integrators/) for one batch of samples.
+
+path: maxdepth 16, rrstrategy efficiency|probability|none, rrcontinueprob
+0.65, includeenvironment true; directlighting: maxdepth 5; both: lightstrategy
+(legacy `strategy`) auto|one|all, shadowraycount 1. Other surface integrators
+run as path, volume integrators are ignored (one warning each).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .materials import param
+
+RR = {"efficiency": 0, "probability": 1, "none": 2}
+SUBSTITUTED_AS_PATH = ("bidirectional", "distributedpath", "exphotonmap", "igi", "sppm")
+
+
+@dataclass
+class IntegratorSettings:
+    type: str = "path"  # what runs: "path" | "directlighting"
+    maxdepth: int = 16
+    rrstrategy: str = "efficiency"
+    rrcontinueprob: float = 0.65
+    includeenvironment: bool = True
+    lightstrategy: str = "auto"
+    shadowraycount: int = 1
+    requested: str = "path"
+
+
+def integrator_settings(description, diagnostics) -> IntegratorSettings:
+    ent = description.surface_integrator
+    requested = ent.type if ent is not None else "path"
+    kind = requested
+    loc = getattr(ent, "loc", None)
+    if kind in SUBSTITUTED_AS_PATH:
+        diagnostics.warn_once(("integrator-path", kind), loc,
+                              f'surface integrator "{kind}" is not supported yet; rendering with "path"')
+        kind = "path"
+    elif kind not in ("path", "directlighting"):
+        diagnostics.warning(loc, f'unknown surface integrator "{kind}"; rendering with "path"')
+        kind = "path"
+    s = IntegratorSettings(type=kind, requested=requested)
+    if kind == requested and ent is not None:
+        s.maxdepth = int(param(ent, "maxdepth", 16 if kind == "path" else 5))
+        s.rrstrategy = str(param(ent, "rrstrategy", "efficiency"))
+        if s.rrstrategy not in RR:
+            diagnostics.warning(loc, f'unknown rrstrategy "{s.rrstrategy}"; using "efficiency" (as 0.8)')
+            s.rrstrategy = "efficiency"
+        s.rrcontinueprob = float(param(ent, "rrcontinueprob", 0.65))
+        s.includeenvironment = bool(param(ent, "includeenvironment", True))
+        s.shadowraycount = max(1, int(param(ent, "shadowraycount", 1)))
+        strategy = param(ent, "lightstrategy", None) or param(ent, "strategy", "auto")
+        s.lightstrategy = str(strategy)
+    elif kind == "directlighting":
+        s.maxdepth = 5
+    if s.lightstrategy not in ("auto", "one", "all"):
+        diagnostics.warn_once(("lightstrategy", s.lightstrategy), loc,
+                              f'light strategy "{s.lightstrategy}" is not supported yet; using "auto"')
+        s.lightstrategy = "auto"
+    vol = description.volume_integrator
+    if (vol is not None and vol.type != "emission") or description.volumes or description.named_volumes:
+        diagnostics.warn_once(("volume-integrator",), getattr(vol, "loc", None),
+                              "volume integrators and media are not supported yet; ignored")
+    return s
+
+
+def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int):
+    """The IntegratorParams struct for one launch (extent = film.sample_extent)."""
+    from luxwarp.kernels.integrators import BOUNCE_DIMS, MAX_GROUPS, SHADOW_DIMS, IntegratorParams
+
+    x0, x1, y0, _ = (int(v) for v in extent)
+    ip = IntegratorParams()
+    ip.max_depth = int(settings.maxdepth)
+    ip.rr_strategy = RR[settings.rrstrategy]
+    ip.rr_continue = float(settings.rrcontinueprob)
+    ip.include_env = 1 if settings.includeenvironment else 0
+    ip.groups = min(len(shading.groups), int(MAX_GROUPS))
+    ip.dims_per_bounce = int(BOUNCE_DIMS) + int(SHADOW_DIMS) * shading.shadow_rays_per_vertex
+    ip.x0, ip.y0, ip.width = x0, y0, x1 - x0
+    ip.sample_start = int(sample_start)
+    ip.spp = int(spp)
+    return ip
+
+
+def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp, device, order=None,
+                      extent=None):
+    """Render samples sample_start .. sample_start + spp - 1 of every pixel of the
+    sample extent into the FilmDevice `film`.
+
+    scene: ShadingScene (+ .accel, the device Accel struct); camera: CameraParams;
+    sampler: SamplerParams; order: wp.array of extent pixel indices (default: all,
+    row-major); extent: (x0, x1, y0, y1), default scene.extent."""
+    import warp as wp
+
+    from luxwarp.kernels.integrators.direct import render_direct
+    from luxwarp.kernels.integrators.path import render_path
+
+    extent = extent if extent is not None else scene.extent
+    if order is None:
+        x0, x1, y0, y1 = (int(v) for v in extent)
+        order = wp.array(np.arange((x1 - x0) * (y1 - y0), dtype=np.int32), dtype=int, device=device)
+    ip = integrator_params(settings, scene, extent, sample_start, spp)
+    kernel = render_direct if settings.type == "directlighting" else render_path
+    wp.launch(kernel, dim=order.shape[0] * int(spp),
+              inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
+                      camera, sampler, film, order, ip], device=device)
+
+
+class IntegratorRenderer:
+    """The object compile.DeviceScene.renderer expects: launch(dev_film, start, nspp)."""
+
+    def __init__(self, settings, shading_scene, accel_struct, camera, sampler, extent, device, order=None):
+        self.settings, self.scene, self.device = settings, shading_scene, device
+        self.scene.accel = accel_struct
+        self.scene.extent = tuple(int(v) for v in extent)
+        self.camera, self.sampler, self.order = camera, sampler, order
+
+    def launch(self, dev_film, sample_start: int, nspp: int):
+        launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,
+                          sample_start, nspp, self.device, order=self.order)
