@@ -60,12 +60,23 @@ def hilbert_xy(order_bits: int, d: np.ndarray) -> tuple:
 
 def hilbert_order(width: int, height: int) -> np.ndarray:
     """The Hilbert curve over the smallest power-of-two square >= max(width, height) + 1
-    (0.8's size), keeping the points inside the extent."""
+    (0.8's size; its far edge row/column lies outside the extent and is left out),
+    keeping the points inside the extent. Works block by block (4^8 consecutive points =
+    one aligned 256x256 square), skipping blocks outside, so memory follows the extent."""
     side = max(width, height) + 1
     bits = max(int(side - 1).bit_length(), 1)
-    x, y = hilbert_xy(bits, np.arange(1 << (2 * bits), dtype=np.int64))
-    inside = (x < width) & (y < height)
-    return (y[inside] * width + x[inside]).astype(np.int32)
+    block_bits = min(bits, 8)
+    block = 1 << (2 * block_bits)
+    starts = np.arange(1 << (2 * (bits - block_bits)), dtype=np.int64) * block
+    bx, by = hilbert_xy(bits, starts)  # a point of each block's square
+    cell = 1 << block_bits
+    keep = starts[((bx // cell) * cell < width) & ((by // cell) * cell < height)]
+    parts = []
+    for start in keep:
+        x, y = hilbert_xy(bits, start + np.arange(block, dtype=np.int64))
+        inside = (x < width) & (y < height)
+        parts.append(y[inside] * width + x[inside])
+    return np.concatenate(parts).astype(np.int32) if parts else np.zeros(0, np.int32)
 
 
 def _radical_inverse2(i: np.ndarray) -> np.ndarray:

@@ -62,3 +62,11 @@ def test_lowdiscrepancy_draws_are_a_0_2_net():
     _, first = np.unique(raw, return_index=True)
     np.testing.assert_array_equal(fixed[:len(first)], raw[np.sort(first)])
     assert not np.array_equal(lowdiscrepancy_order(16, 8, seed=5), lowdiscrepancy_order(16, 8, seed=5, pass_index=1))
+
+
+@pytest.mark.parametrize("w,h", [(300, 40), (20, 600)])
+def test_blockwise_hilbert_equals_the_whole_curve(w, h):
+    bits = int(max(w, h)).bit_length()  # square side >= max(w, h) + 1
+    x, y = hilbert_xy(bits, np.arange(1 << (2 * bits)))
+    inside = (x < w) & (y < h)
+    np.testing.assert_array_equal(pixel_order("hilbert", (0, w, 0, h)), (y * w + x)[inside])
