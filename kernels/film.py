@@ -33,8 +33,6 @@ class FilmDevice:
     filter_res: int
     filter_lim_x: int  # floor(w_x * res)
     filter_lim_y: int
-    filter_reach_x: int  # ceil(w_x) + 1: footprint search range in pixels
-    filter_reach_y: int
     x_start: int  # crop window origin in raster pixels
     y_start: int
     width: int  # crop pixel counts
@@ -91,25 +89,33 @@ def _floor_div(q: int, res: int) -> wp.vec2i:
 def _deposit_filtered(film: FilmDevice, group: int, x: float, y: float, value: wp.vec4,
                       weight: float, screen: int):
     res = film.filter_res
-    qx = _floor_div(int(wp.floor(x * float(res) + 0.5)), res)
+    qx = _floor_div(int(wp.floor(x * float(res) + 0.5)), res)  # (pixel, sub-pixel position)
     qy = _floor_div(int(wp.floor(y * float(res) + 0.5)), res)
     norm = film.filter_inv_sum[qy[1], qx[1]] * weight
     half = res / 2
-    for j in range(-film.filter_reach_y, film.filter_reach_y + 1):
-        dy = j * res + half - qy[1]
+    # footprint: offsets d = j*res + res/2 - sub with |d| <= lim, i.e. j in [j0, j1]
+    j0 = -_floor_div(film.filter_lim_y + half - qy[1], res)[0]
+    j1 = _floor_div(film.filter_lim_y - half + qy[1], res)[0]
+    i0 = -_floor_div(film.filter_lim_x + half - qx[1], res)[0]
+    i1 = _floor_div(film.filter_lim_x - half + qx[1], res)[0]
+    # clip to the crop window
+    j0 = wp.max(j0, film.y_start - qy[0])
+    j1 = wp.min(j1, film.y_start + film.height - 1 - qy[0])
+    i0 = wp.max(i0, film.x_start - qx[0])
+    i1 = wp.min(i1, film.x_start + film.width - 1 - qx[0])
+    for j in range(j0, j1 + 1):
+        dy = wp.abs(j * res + half - qy[1])
         row = qy[0] + j - film.y_start
-        if wp.abs(dy) <= film.filter_lim_y and row >= 0 and row < film.height:
-            for i in range(-film.filter_reach_x, film.filter_reach_x + 1):
-                dx = i * res + half - qx[1]
-                col = qx[0] + i - film.x_start
-                if wp.abs(dx) <= film.filter_lim_x and col >= 0 and col < film.width:
-                    f = film.filter_weights[wp.abs(dy), wp.abs(dx)] * norm
-                    if screen == 0:
-                        wp.atomic_add(film.xyza, group, row, col, value * f)
-                        wp.atomic_add(film.weight, group, row, col, f)
-                    else:
-                        wp.atomic_add(film.screen_xyza, group, row, col, value * f)
-                        wp.atomic_add(film.screen_weight, group, row, col, f)
+        for i in range(i0, i1 + 1):
+            dx = wp.abs(i * res + half - qx[1])
+            col = qx[0] + i - film.x_start
+            f = film.filter_weights[dy, dx] * norm
+            if screen == 0:
+                wp.atomic_add(film.xyza, group, row, col, value * f)
+                wp.atomic_add(film.weight, group, row, col, f)
+            else:
+                wp.atomic_add(film.screen_xyza, group, row, col, value * f)
+                wp.atomic_add(film.screen_weight, group, row, col, f)
 
 
 @wp.func

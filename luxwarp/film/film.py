@@ -180,6 +180,13 @@ class Film:
             self.zcount += zcount
         self.counts += counts
 
+    def merge(self, other: "Film"):
+        """Add another film's raw sums and counts (same crop, groups and buffers)."""
+        if (other.width, other.height, len(other.groups)) != (self.width, self.height, len(self.groups)):
+            raise ValueError("films differ in crop size or light groups")
+        self.add_raw(other.xyza, other.weight, other.screen_xyza, other.screen_weight,
+                     other.zsum, other.zcount, other.counts)
+
     # -- imaging ------------------------------------------------------------------------
     def compose(self):
         """Final XYZ (H, W, 3) and alpha (H, W) from all enabled groups and buffers."""
@@ -225,6 +232,9 @@ class Film:
 
         written = []
         now = time.time()
+        folder = os.path.dirname(self.output_base)
+        if folder:
+            os.makedirs(folder, exist_ok=True)
         if images:
             written += write_images(self)
             self.last_image_write = now
