@@ -1,0 +1,188 @@
+"""A pyvista view of a scene as the renderer sees it (`python -m luxwarp --preview`).
+
+In: a SceneDescription. Out: a window, or a PNG when `screenshot` is given
+(offscreen, no display needed). Every shape is tessellated in world space
+(instances expanded) and coloured by its material's constant base colour
+(textured: grey); area-light shapes are drawn emissive yellow, other lights as
+glyphs (point: sphere, spot: cone, distant/sun: arrow), plus the camera frustum.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .geometry.quadrics_host import Quadric
+from .geometry.textures_host import constant_color
+
+DEFAULT_GREY = (0.9, 0.9, 0.9)  # LuxRender's default matte Kd
+TEXTURED_GREY = (0.5, 0.5, 0.5)
+AREA_YELLOW = (1.0, 0.9, 0.1)
+COLOUR_PARAMS = {"matte": ("Kd",), "mattetranslucent": ("Kr", "Kt"), "glossy": ("Kd", "Ks"),
+                 "glossy_lossy": ("Kd",), "glossytranslucent": ("Kd",), "metal": (), "shinymetal": ("Kr", "Ks"),
+                 "mirror": ("Kr",), "glass": ("Kt", "Kr"), "glass2": (), "roughglass": ("Kt", "Kr"),
+                 "carpaint": ("Kd",), "velvet": ("Kd",), "scatter": ("Kd",)}
+TRANSLUCENT = {"glass": 0.35, "glass2": 0.35, "roughglass": 0.45, "null": 0.15}
+
+
+def material_colour(material):
+    """(rgb, opacity) for the preview: constant base colour, grey when textured."""
+    if material is None:
+        return DEFAULT_GREY, 1.0
+    kind = material.type
+    if kind == "mix":
+        cols = [material_colour(m)[0] for m in material.submaterials.values() if m is not None]
+        return (tuple(np.mean(cols, axis=0)) if cols else TEXTURED_GREY), 1.0
+    if kind in ("metal", "glass2"):
+        return (0.75, 0.75, 0.78) if kind == "metal" else (0.8, 0.9, 1.0), TRANSLUCENT.get(kind, 1.0)
+    names = COLOUR_PARAMS.get(kind, ("Kd",))
+    c = constant_color(material, names) if names else None
+    if c is None:
+        c = TEXTURED_GREY if any(n in material.params or n in material.textures for n in names) else DEFAULT_GREY
+    c = np.clip(np.asarray(c, float), 0.0, 1.0) ** (1 / 2.2)  # linear -> display
+    return tuple(c), TRANSLUCENT.get(kind, 1.0)
+
+
+def _world_shapes(desc):
+    """(shape, world_from_object, material) for world shapes and expanded instances."""
+    for sh in desc.shapes:
+        yield sh, sh.world_from_object, sh.material
+    for inst in desc.instances:
+        for sh in inst.object.shapes:
+            mat = inst.material if inst.material is not None else sh.material
+            yield sh, np.asarray(inst.world_from_instance) @ sh.world_from_object, mat
+
+
+def tessellate_scene(desc, diagnostics=None):
+    """[(positions (N,3) world float64, triangles (M,3), rgb, opacity, is_area_light)]."""
+    from .geometry.shapes import build_shape, tessellate_part
+    from .lxs.errors import Diagnostics
+
+    diagnostics = diagnostics if diagnostics is not None else Diagnostics()
+    out = []
+    cache = {}  # instanced shapes are built once
+    for sh, m, mat in _world_shapes(desc):
+        key = id(sh)
+        if key not in cache:
+            cache[key] = build_shape(sh, desc.base_dir, diagnostics)
+        for part in cache[key]:
+            pos, tri = tessellate_part(part)
+            p = np.asarray(pos, float) @ m[:3, :3].T + m[:3, 3]
+            rgb, alpha = material_colour(mat)
+            out.append((p, np.asarray(tri), rgb, alpha, sh.area_light is not None))
+    return out
+
+
+def _poly(pv, pos, tri):
+    faces = np.hstack([np.full((len(tri), 1), 3), tri]).astype(np.int64).ravel()
+    return pv.PolyData(pos, faces)
+
+
+def _film_size(desc):
+    xres, yres = 800, 600
+    if desc.film is not None:
+        xres = desc.film.params.find_int("xresolution", xres)
+        yres = desc.film.params.find_int("yresolution", yres)
+    return max(xres, 1), max(yres, 1)
+
+
+def camera_frustum(desc, depth):
+    """(eye, 4 far corners, view dir, up, vertical fov degrees) from the Camera entity."""
+    m = desc.camera.world_from_camera if desc.camera is not None else np.eye(4)
+    fov = desc.camera.params.find_float("fov", 90.0) if desc.camera is not None else 90.0
+    xres, yres = _film_size(desc)
+    aspect = xres / yres
+    t = math.tan(math.radians(fov) / 2)
+    sx, sy = (t * aspect, t) if aspect >= 1 else (t, t / aspect)  # fov spans the shorter side
+    corners_cam = np.array([[-sx, -sy, 1], [sx, -sy, 1], [sx, sy, 1], [-sx, sy, 1]]) * depth
+    eye = m[:3, 3]
+    corners = corners_cam @ m[:3, :3].T + eye
+    view = m[:3, :3] @ [0, 0, 1.0]
+    up = m[:3, :3] @ [0, 1.0, 0]
+    return eye, corners, view / np.linalg.norm(view), up / np.linalg.norm(up), math.degrees(2 * math.atan(sy))
+
+
+def _add_lights(pv, plotter, desc, centre, size):
+    for light in desc.lights:
+        m = light.world_from_light
+        ps = light.params
+        if light.type in ("point", "goniometric"):
+            # `from` is added in world space, ignoring the CTM's rotation and scale (LuxRender 0.8)
+            p = m[:3, 3] + ps.find_point("from", np.zeros(3))
+            plotter.add_mesh(pv.Sphere(radius=size, center=p), color=AREA_YELLOW, lighting=False)
+        elif light.type in ("spot", "projection"):
+            fr = m[:3, :3] @ ps.find_point("from", np.zeros(3)) + m[:3, 3]
+            to = m[:3, :3] @ ps.find_point("to", np.array([0, 0, 1.0])) + m[:3, 3]
+            d = to - fr
+            ang = ps.find_float("coneangle", 30.0)
+            h = 3 * size
+            plotter.add_mesh(pv.Cone(center=fr + 0.5 * h * d / (np.linalg.norm(d) or 1), direction=-d,
+                                     height=h, radius=h * math.tan(math.radians(min(ang, 80.0)))),
+                             color=AREA_YELLOW, lighting=False)
+        elif light.type in ("distant", "sun", "sunsky"):
+            if light.type == "distant":
+                d = m[:3, :3] @ (ps.find_point("to", np.array([0, 0, 1.0])) - ps.find_point("from", np.zeros(3)))
+            else:  # sundir points toward the sun; light travels the other way
+                d = -(m[:3, :3] @ ps.find_vector("sundir", np.array([0, 0, 1.0])))
+            d = d / (np.linalg.norm(d) or 1.0)
+            start = centre - d * 8 * size
+            plotter.add_mesh(pv.Arrow(start=start, direction=d, scale=6 * size), color=AREA_YELLOW,
+                             lighting=False)
+
+
+def build_plotter(desc, off_screen=False, window_size=None):
+    """A pyvista Plotter holding the preview (the caller shows or screenshots it)."""
+    import pyvista as pv
+
+    if off_screen:
+        pv.OFF_SCREEN = True
+    xres, yres = _film_size(desc)
+    if window_size is None:
+        k = 1024 / max(xres, yres)
+        window_size = (max(int(xres * k), 64), max(int(yres * k), 64))
+    plotter = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
+    plotter.set_background("black")
+    parts = tessellate_scene(desc)
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    groups = {}
+    for pos, tri, rgb, alpha, area in parts:
+        if len(pos) and np.all(np.abs(pos) < 1e5):  # the big 1.x `plane` would swamp the bounds
+            lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
+        key = ("area", AREA_YELLOW, 1.0) if area else ("surf", rgb, alpha)
+        groups.setdefault(key, []).append(_poly(pv, pos, tri))
+    for (what, rgb, alpha), polys in groups.items():
+        mesh = polys[0] if len(polys) == 1 else pv.merge(polys)
+        if what == "area":
+            plotter.add_mesh(mesh, color=rgb, ambient=1.0, diffuse=0.0, specular=0.0)
+        else:
+            plotter.add_mesh(mesh, color=rgb, opacity=alpha, smooth_shading=False)
+    eye = camera_frustum(desc, 1.0)[0]
+    if not np.all(np.isfinite(lo)):
+        lo, hi = eye - 1, eye + 1
+    centre = 0.5 * (lo + hi)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    _add_lights(pv, plotter, desc, centre, 0.02 * diag)
+    eye, corners, view, up, vfov = camera_frustum(desc, 0.15 * diag)
+    lines = [np.array([eye, c]) for c in corners] + [np.array([corners[i], corners[(i + 1) % 4]]) for i in range(4)]
+    for seg in lines:
+        plotter.add_mesh(pv.Line(seg[0], seg[1]), color="white", line_width=2)
+    # an overview from behind and above the scene camera: the frustum and what it sees
+    reach = max(float(np.dot(centre - eye, view)), 0.2 * diag)
+    plotter.camera.position = tuple(eye - view * 0.35 * diag + up * 0.2 * diag)
+    plotter.camera.focal_point = tuple(eye + view * reach)
+    plotter.camera.up = tuple(up)
+    plotter.camera.view_angle = min(vfov * 1.2 + 15.0, 110.0)
+    plotter.camera.clipping_range = (1e-3 * diag, 100 * diag)
+    return plotter
+
+
+def show(description, screenshot=None):
+    """Open the preview window, or write it to `screenshot` (PNG) offscreen; returns the path or None."""
+    plotter = build_plotter(description, off_screen=screenshot is not None)
+    if screenshot is not None:
+        plotter.screenshot(str(screenshot))
+        plotter.close()
+        return str(screenshot)
+    plotter.show()
+    return None

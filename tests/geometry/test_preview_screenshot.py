@@ -1,0 +1,103 @@
+"""The pyvista preview rendered offscreen: a scene with quadrics, a mesh, instances,
+an area light and point/spot/distant lights gives a PNG with the materials' colours
+and the emissive yellow of the area light; helpers give world-space tessellations."""
+
+import numpy as np
+import pytest
+
+from luxwarp.scene.loader import load_string
+
+SCENE = """
+LookAt 0 -8 3  0 0 0.5  0 0 1
+Camera "perspective" "float fov" [40]
+Film "fleximage" "integer xresolution" [320] "integer yresolution" [200]
+WorldBegin
+AttributeBegin
+  Material "matte" "color Kd" [0.8 0.05 0.05]
+  Shape "sphere" "float radius" [1]
+AttributeEnd
+AttributeBegin
+  Translate 0 0 -1
+  Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-5 -5 0 5 -5 0 5 5 0 -5 5 0]
+AttributeEnd
+AttributeBegin
+  Translate 0 0 4
+  AreaLightSource "area" "color L" [1 1 1]
+  ReverseOrientation
+  Shape "disk" "float radius" [1]
+AttributeEnd
+LightSource "point" "point from" [-3 -2 3]
+LightSource "spot" "point from" [3 -3 4] "point to" [0 0 0]
+LightSource "distant" "point from" [0 0 10] "point to" [0 0 0]
+ObjectBegin "cone"
+  Material "matte" "color Kd" [0.05 0.1 0.9]
+  Shape "cone" "float radius" [0.5] "float height" [1]
+ObjectEnd
+AttributeBegin
+  Translate -2.5 0 -1
+  ObjectInstance "cone"
+AttributeEnd
+AttributeBegin
+  Translate -2.5 2 -1
+  ObjectInstance "cone"
+AttributeEnd
+WorldEnd
+"""
+
+
+def _offscreen_works(tmp_path):
+    try:
+        import pyvista as pv
+
+        pv.OFF_SCREEN = True
+        p = pv.Plotter(off_screen=True, window_size=[64, 64])
+        p.add_mesh(pv.Sphere())
+        p.screenshot(str(tmp_path / "probe.png"))
+        p.close()
+        return True
+    except Exception:  # noqa: BLE001 - no offscreen OpenGL here
+        return False
+
+
+def test_tessellate_scene_world_space():
+    from luxwarp.preview import tessellate_scene
+
+    desc = load_string(SCENE)
+    parts = tessellate_scene(desc)
+    assert len(parts) == 5  # sphere, floor, area disk, 2 cone instances
+    cones = [p for p in parts if np.allclose(p[2], np.array([0.05, 0.1, 0.9]) ** (1 / 2.2))]
+    assert len(cones) == 2
+    centres = sorted(tuple(np.round(0.5 * (p[0].min(0) + p[0].max(0))[:2], 6)) for p in cones)
+    assert centres[0][0] == pytest.approx(-2.5) and {c[1] for c in centres} == {0.0, 2.0}
+    (disk,) = [p for p in parts if p[4]]
+    assert np.allclose(disk[0][:, 2], 4.0)
+
+
+def test_camera_frustum_uses_shorter_side():
+    from luxwarp.preview import camera_frustum
+
+    desc = load_string(SCENE)
+    eye, corners, view, up, vfov = camera_frustum(desc, 1.0)
+    np.testing.assert_allclose(eye, [0, -8, 3])
+    assert vfov == pytest.approx(40.0)  # landscape film: fov spans the vertical
+    width = np.linalg.norm(corners[1] - corners[0])
+    height = np.linalg.norm(corners[2] - corners[1])
+    assert width / height == pytest.approx(320 / 200)
+    assert view @ (np.array([0, 0, 0.5]) - eye) > 0
+
+
+def test_screenshot(tmp_path):
+    if not _offscreen_works(tmp_path):
+        pytest.skip("VTK cannot render offscreen here")
+    Image = pytest.importorskip("PIL.Image")
+    from luxwarp.preview import show
+
+    out = tmp_path / "preview.png"
+    assert show(load_string(SCENE), screenshot=out) == str(out)
+    img = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    assert img.shape[1] > img.shape[0]  # film aspect kept
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    red = (r > 120) & (g < 60) & (b < 60)
+    blue = (b > 120) & (r < 80)
+    yellow = (r > 200) & (g > 180) & (b < 80)
+    assert red.sum() > 500 and blue.sum() > 100 and yellow.sum() > 200
