@@ -196,7 +196,7 @@ class Builder(WorldStatements):
             self.diag.error(loc, f"{statement} without a matching {opener}")
             return False
         self.ctm, kind, begin_loc = self.transform_stack.pop()
-        if kind != opener and kind != "ObjectBegin":
+        if kind != opener:
             self.diag.warning(loc, f"{statement} closes the {kind} at {begin_loc} (LuxRender shares "
                                    "one transform stack between TransformBegin and AttributeBegin)")
         return True
@@ -213,9 +213,9 @@ class Builder(WorldStatements):
             self.diag.error(loc, f"{statement} without a matching "
                                  f"{'ObjectBegin' if statement == 'ObjectEnd' else 'AttributeBegin'}")
             return
-        self.gs, _, _ = self.attribute_stack.pop()
+        self.gs, opener, _ = self.attribute_stack.pop()
         if self.transform_stack:
-            self.ctm, _, _ = self.transform_stack.pop()
+            self._pop_transform(loc, statement, opener)
 
     @world_only
     def ReverseOrientation(self, loc):

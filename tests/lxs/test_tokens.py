@@ -1,0 +1,109 @@
+"""The tokenizer alone: kinds, values and locations of LuxRender 0.8's tokens."""
+
+import numpy as np
+import pytest
+
+from luxwarp.lxs.errors import Diagnostics
+from luxwarp.lxs.tokens import ARRAY, EOF, IDENT, LBRACKET, NUMBER, RBRACKET, STRING, tokenize
+
+
+def toks(data, diagnostics=None):
+    d = diagnostics if diagnostics is not None else Diagnostics()
+    if isinstance(data, str):
+        data = data.encode()
+    return [t for t in tokenize(data, "f.lxs", d) if t.kind is not EOF]
+
+
+def values(data):
+    return [(t.kind, t.value) for t in toks(data)]
+
+
+@pytest.mark.parametrize("text,number", [
+    ("7.06e-008", 7.06e-8), (".5", 0.5), ("-0", -0.0), ("+3", 3.0), ("1.", 1.0),
+    ("-.5e+2", -50.0), ("1e5", 1e5), ("42", 42.0),
+])
+def test_numbers(text, number):
+    (tok,) = toks(text)
+    assert tok.kind is NUMBER and tok.value == number
+    assert np.signbit(tok.value) == np.signbit(number)
+
+
+def test_number_followed_by_letters_is_two_tokens():
+    assert values("1e5e5") == [(NUMBER, 1e5), (IDENT, "e5")]
+    assert values("1..2") == [(NUMBER, 1.0), (NUMBER, 0.2)]
+
+
+def test_comments_anywhere_and_identifiers():
+    assert values('Shape # a comment "x" [1]\n"sphere" #end') == [(IDENT, "Shape"), (STRING, "sphere")]
+    assert values("Shapes _a1") == [(IDENT, "Shapes"), (IDENT, "_a1")]
+
+
+def test_string_escapes_are_luxrender_08s():
+    # \ddd is decimal mod 256 (\101 is 'e'), \x is x, backslash-newline continues the line
+    (tok,) = toks(r'"a\n\t\"q\\\101\x' + '\\\n' + 'z"')
+    assert tok.value == 'a\n\t"q\\ex' + "z"
+    assert toks('""')[0].value == ""
+
+
+def test_raw_newline_in_string_is_dropped_with_a_warning():
+    d = Diagnostics()
+    tok, after = toks('"ab\ncd" X', d)
+    assert tok.value == "abcd"
+    assert after.loc.line == 2 and after.loc.col == 5
+    assert "newline inside a string" in d.warnings[0].message
+
+
+def test_unterminated_string_is_an_error():
+    d = Diagnostics()
+    toks('Shape "abc', d)
+    assert str(d.errors[0]) == "f.lxs:1:7: error: unterminated string"
+
+
+def test_illegal_characters_are_warned_and_skipped():
+    d = Diagnostics()
+    assert values("[1,2]") == [(LBRACKET, None), (NUMBER, 1.0), (NUMBER, 2.0), (RBRACKET, None)]
+    toks("[1,2]", d)
+    assert str(d.warnings[0]) == "f.lxs:1:3: warning: illegal character ',' skipped"
+
+
+def test_illegal_character_reports_are_capped():
+    d = Diagnostics()
+    toks(b"\x01" * 500, d)
+    assert len(d.warnings) == 21
+
+
+def test_locations_with_crlf_mixed_endings_and_no_final_newline():
+    ts = toks('A\r\n  B\rC\n\n   "x"')
+    assert [(t.loc.line, t.loc.col) for t in ts] == [(1, 1), (2, 3), (2, 5), (4, 4)]
+
+
+def test_fast_numeric_array_matches_the_exact_path():
+    text = "[1 2.5\n-3e-2 .5 +4 -0\r\n7.06e-008]"
+    (tok,) = toks(text)
+    assert tok.kind is ARRAY
+    assert tok.value.tolist() == [1, 2.5, -0.03, 0.5, 4, -0.0, 7.06e-8]
+    assert toks(text + " X")[1].loc.line == 3  # newlines inside the array are counted
+
+
+def test_integer_array_fast_path():
+    (tok,) = toks("[0 1 2 3 4 5]")
+    assert tok.kind is ARRAY and tok.value.dtype == np.float64 and tok.value.tolist() == [0, 1, 2, 3, 4, 5]
+
+
+@pytest.mark.parametrize("text", ["[1 # two\n 2]", '[1 "a"]', "[1-2]", "[ ]", "[1 e 2]"])
+def test_unusual_arrays_take_the_exact_path(text):
+    kinds = [t.kind for t in toks(text)]
+    assert ARRAY not in kinds and kinds[0] is LBRACKET
+
+
+def test_one_line_of_a_million_numbers():
+    numbers = np.arange(1_000_000) % 977
+    text = "[" + " ".join(map(str, numbers)) + "] Shape"
+    ts = toks(text)
+    assert ts[0].kind is ARRAY and np.array_equal(ts[0].value, numbers)
+    assert ts[1].loc.line == 1 and ts[1].loc.col == len(text) - 4
+
+
+def test_non_utf8_strings_are_read_as_latin1():
+    (tok,) = toks(b'"caf\xe9"')
+    assert tok.value == "caf\u00e9"

@@ -1,0 +1,268 @@
+"""Graphics state of the builder: attribute scoping of textures, named
+materials and volumes, area lights, light groups, instancing, portals, block
+structure and the exact error messages (core.md 2.4-2.10)."""
+
+import numpy as np
+import pytest
+
+from luxwarp.lxs.errors import Diagnostics, SceneError
+from luxwarp.scene.loader import load_all, load_string
+
+SPHERE = 'Shape "sphere" "float radius" [1]'
+
+
+def load(text, d=None):
+    return load_string(text, diagnostics=d if d is not None else Diagnostics())
+
+
+def world(body, d=None):
+    return load(f"WorldBegin\n{body}\nWorldEnd", d)
+
+
+def errors_of(text):
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load(text, d)
+    return [str(e) for e in d.errors]
+
+
+def test_options_defaults():
+    desc = world("")
+    assert (desc.film.type, desc.sampler.type, desc.pixel_filter.type, desc.surface_integrator.type,
+            desc.volume_integrator.type, desc.accelerator.type, desc.renderer.type) == (
+        "fleximage", "random", "mitchell", "path", "emission", "kdtree", "sampler")
+
+
+def test_entities_keep_their_locations():
+    desc = load(f'Film "fleximage"\nWorldBegin\n  {SPHERE}\nWorldEnd')
+    assert (desc.film.loc.line, desc.shapes[0].loc.line, desc.shapes[0].loc.col) == (1, 3, 3)
+
+
+def test_material_and_textures_resolved_at_definition():
+    desc = world('Texture "t" "color" "constant" "color value" [1 0 0]\n'
+                 'Material "matte" "texture Kd" "t"\n' + SPHERE)
+    shape = desc.shapes[0]
+    assert shape.material.type == "matte" and shape.material.name is None
+    assert shape.material.textures["Kd"] is desc.textures[0]
+    assert desc.textures[0].tex_class == "color"
+
+
+def test_textures_are_attribute_scoped():
+    errs = errors_of('WorldBegin\nAttributeBegin\nTexture "t" "float" "constant" "float value" [1]\n'
+                     'AttributeEnd\nMaterial "matte" "texture sigma" ["t"]\nWorldEnd')
+    assert errs == ['<string>:5:18: error: undefined texture "t"']
+
+
+def test_texture_of_the_wrong_class_is_an_error():
+    errs = errors_of('WorldBegin\nTexture "t" "float" "constant" "float value" [1]\n'
+                     'Material "matte" "texture Kd" ["t"]\nWorldEnd')
+    assert errs == ['<string>:3:18: error: texture "t" is a float texture, but "Kd" needs a color texture']
+
+
+def test_named_materials_are_scoped_and_redefinition_warns():
+    d = Diagnostics()
+    desc = world('MakeNamedMaterial "m" "string type" ["matte"] "color Kd" [0.1 0.2 0.3]\n'
+                 'AttributeBegin\nMakeNamedMaterial "m" "string type" ["mirror"]\nNamedMaterial "m"\n'
+                 f'{SPHERE}\nAttributeEnd\nNamedMaterial "m"\n{SPHERE}', d)
+    assert [s.material.type for s in desc.shapes] == ["mirror", "matte"]
+    assert any(w.message.startswith('named material "m" redefined') for w in d.warnings)
+    assert ("string", "type") not in desc.shapes[1].material.params.params
+
+
+def test_make_named_material_defaults_to_matte():
+    desc = world(f'MakeNamedMaterial "m"\nNamedMaterial "m"\n{SPHERE}')
+    assert desc.shapes[0].material.type == "matte" and desc.shapes[0].material.name == "m"
+
+
+def test_undefined_named_material_keeps_the_current_one():
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        world('Material "mirror"\nNamedMaterial "nope"\n' + SPHERE, d)
+    assert str(d.errors[0]) == '<string>:3:1: error: undefined named material "nope"'
+
+
+def test_unknown_material_type_errors_with_did_you_mean():
+    errs = errors_of("WorldBegin\nMaterial \"mate\"\nWorldEnd")
+    assert errs == ['<string>:2:1: error: Material: unknown material type "mate" (did you mean "matte"?)']
+
+
+def test_no_material_means_the_default():
+    assert world(SPHERE).shapes[0].material is None
+
+
+def test_mix_material_resolves_its_named_materials():
+    desc = world('MakeNamedMaterial "a" "string type" ["matte"]\nMakeNamedMaterial "b" "string type" ["mirror"]\n'
+                 'MakeNamedMaterial "mx" "string type" ["mix"] "string namedmaterial1" ["a"] '
+                 '"string namedmaterial2" ["b"] "float amount" [0.3]\nNamedMaterial "mx"\n' + SPHERE)
+    mix = desc.shapes[0].material
+    assert mix.submaterials["namedmaterial1"].type == "matte"
+    assert mix.submaterials["namedmaterial2"].type == "mirror"
+
+
+def test_area_light_applies_to_following_shapes_in_scope():
+    desc = world(f'AttributeBegin\nAreaLightSource "area" "color L" [1 1 1]\n{SPHERE}\n{SPHERE}\n'
+                 f'AttributeEnd\n{SPHERE}')
+    a, b, c = desc.shapes
+    assert a.area_light is not None and b.area_light is not None and c.area_light is None
+    assert a.area_light is not b.area_light  # one emitter per shape
+    assert desc.light_groups == ["default"]
+
+
+def test_area_light_inside_object_is_a_warning_and_does_not_emit():
+    d = Diagnostics()
+    desc = world(f'AreaLightSource "area"\nObjectBegin "o"\n{SPHERE}\nObjectEnd', d)
+    assert desc.objects["o"].shapes[0].area_light is None
+    assert "inside ObjectBegin" in d.warnings[0].message
+
+
+def test_light_groups_in_order_of_first_appearance():
+    desc = world('LightSource "point"\nLightGroup "b"\nLightSource "point"\nLightGroup "a"\n'
+                 'LightGroup "default"\nLightSource "point"')
+    assert desc.light_groups == ["default", "b", "a"]
+    assert [l.light_group for l in desc.lights] == ["default", "b", "default"]
+
+
+def test_light_takes_ctm_and_exterior():
+    desc = world('MakeNamedVolume "fog" "homogeneous"\nExterior "fog"\nTranslate 1 2 3\nLightSource "point"')
+    light = desc.lights[0]
+    assert np.allclose(light.world_from_light[:3, 3], [1, 2, 3]) and light.exterior.name == "fog"
+
+
+def test_media_scoping_and_camera_exterior():
+    desc = world(f'MakeNamedVolume "w" "clear"\nAttributeBegin\nInterior "w"\n{SPHERE}\nAttributeEnd\n'
+                 f'{SPHERE}\nExterior "w"')
+    assert desc.shapes[0].interior.name == "w" and desc.shapes[1].interior is None
+    assert desc.camera.exterior.name == "w"  # the exterior current at WorldEnd
+    errs = errors_of('WorldBegin\nInterior "nope"\nWorldEnd')
+    assert errs == ['<string>:2:1: error: Interior: undefined named volume "nope"']
+
+
+def test_object_begin_keeps_the_ctm_and_instances_place_it():
+    desc = world(f'Translate 1 0 0\nObjectBegin "o"\n{SPHERE}\nObjectEnd\nIdentity\nTranslate 0 5 0\n'
+                 'ObjectInstance "o"')
+    (inst,) = desc.instances
+    assert np.allclose(inst.object.shapes[0].world_from_object[:3, 3], [1, 0, 0])
+    assert np.allclose(inst.world_from_instance[:3, 3], [0, 5, 0])
+    assert inst.motion_end is None and desc.shapes == []
+
+
+def test_object_instance_material_override():
+    desc = world(f'MakeNamedMaterial "m" "string type" ["mirror"]\nObjectBegin "o"\nMaterial "matte"\n{SPHERE}\n'
+                 'ObjectEnd\nObjectInstance "o"\nNamedMaterial "m"\nObjectInstance "o"')
+    plain, overridden = desc.instances
+    assert plain.material is None and overridden.material.type == "mirror"
+    assert plain.object.shapes[0].material.type == "matte"
+
+
+def test_instance_errors():
+    errs = errors_of('WorldBegin\nObjectInstance "nope"\nObjectBegin "a"\nObjectInstance "a"\nObjectEnd\n'
+                     'ObjectEnd\nWorldEnd')
+    assert errs == ['<string>:2:1: error: ObjectInstance: undefined object "nope"',
+                    '<string>:4:1: error: ObjectInstance "a" inside the definition of object "a"',
+                    '<string>:6:1: error: ObjectEnd without a matching ObjectBegin']
+
+
+def test_motion_instance():
+    d = Diagnostics()
+    desc = world(f'ObjectBegin "o"\n{SPHERE}\nObjectEnd\nTransformBegin\nTranslate 0 0 1\n'
+                 'CoordinateSystem "end"\nTransformEnd\nMotionInstance "o" 0 1 "end"\n'
+                 'MotionInstance "o" 0.5 1 "nowhere"', d)
+    good, bad = desc.instances
+    assert np.allclose(good.motion_end[:3, 3], [0, 0, 1]) and good.time_end == 1.0
+    assert np.allclose(bad.motion_end, np.eye(4)) and bad.time_start == 0.5
+    assert 'undefined coordinate system "nowhere"' in d.warnings[0].message
+
+
+def test_portals_attach_to_the_current_light():
+    desc = world(f'AttributeBegin\nLightSource "infinite"\nPortalShape "sphere"\nObjectBegin "p"\n{SPHERE}\n'
+                 'ObjectEnd\nPortalInstance "p"\nAttributeEnd')
+    (light,) = desc.lights
+    assert len(light.portals) == 2 and len(desc.portals) == 2 and desc.shapes == []
+
+
+def test_statements_in_the_wrong_block():
+    errs = errors_of(f'{SPHERE}\nAttributeBegin\nWorldBegin\nCamera "perspective"\nWorldBegin\nWorldEnd')
+    assert errs == [
+        "<string>:1:1: error: Shape: scene description must be inside the world block (after WorldBegin)",
+        "<string>:2:1: error: AttributeBegin: scene description must be inside the world block (after WorldBegin)",
+        "<string>:4:1: error: Camera: options cannot be set inside the world block (before WorldBegin only)",
+        "<string>:5:1: error: WorldBegin: options cannot be set inside the world block (before WorldBegin only)",
+    ]
+
+
+def test_unbalanced_blocks():
+    assert errors_of("WorldBegin\nAttributeEnd\nWorldEnd") == [
+        "<string>:2:1: error: AttributeEnd without a matching AttributeBegin"]
+    assert errors_of("WorldBegin\n") == ["<string>:2:1: error: missing WorldEnd (WorldBegin at <string>:1:1)"]
+    assert errors_of("Sampler \"random\"") == [
+        "<string>:1:17: error: the scene has no WorldBegin ... WorldEnd block"]
+    d = Diagnostics()
+    world("AttributeBegin\nAttributeBegin", d)
+    assert [w.message for w in d.warnings] == ["AttributeBegin at <string>:3:1 is not closed at WorldEnd",
+                                               "AttributeBegin at <string>:2:1 is not closed at WorldEnd"]
+
+
+def test_several_world_blocks_share_options():
+    descs = load_all_text('Film "fleximage" "integer xresolution" [64]\nWorldBegin\nWorldEnd\n'
+                          f'WorldBegin\n{SPHERE}\nWorldEnd')
+    assert len(descs) == 2 and descs[1].film is descs[0].film and len(descs[1].shapes) == 1
+
+
+def load_all_text(text):
+    from luxwarp.scene.loader import load_string_all
+
+    return load_string_all(text)
+
+
+def test_unknown_shape_type_with_did_you_mean():
+    assert errors_of('WorldBegin\nShape "sphear"\nWorldEnd') == [
+        '<string>:2:1: error: Shape: unknown shape type "sphear" (did you mean "sphere"?)']
+
+
+def test_unknown_parameter_warns_with_did_you_mean():
+    d = Diagnostics()
+    world('Shape "sphere" "float radiu" [2]', d)
+    (w,) = d.warnings
+    assert (w.loc.line, w.loc.col) == (2, 16)
+    assert '"float radiu"' in w.message and '(did you mean "radius"?)' in w.message
+
+
+def test_include_resolves_against_the_main_scene_folder(tmp_path):
+    (tmp_path / "scene" / "geo").mkdir(parents=True)
+    (tmp_path / "scene" / "geo" / "a.lxo").write_text('Include "geo/b.lxo"\n')
+    (tmp_path / "scene" / "geo" / "b.lxo").write_text(SPHERE + "\n")
+    (tmp_path / "scene" / "main.lxs").write_text('WorldBegin\nInclude "geo/a.lxo"\nWorldEnd\n')
+    desc = load_all(tmp_path / "scene" / "main.lxs")[0]
+    assert len(desc.shapes) == 1 and desc.shapes[0].loc.path.endswith("geo/b.lxo")
+
+
+def test_mesh_index_out_of_range_is_an_error():
+    errs = errors_of('WorldBegin\nShape "trianglemesh" "integer indices" [0 1 3] "point P" [0 0 0 1 0 0 0 1 0]\n'
+                     'WorldEnd')
+    assert errs == ['<string>:2:22: error: trianglemesh: vertex index 3 in "indices" is out of range '
+                    '(the mesh has 3 vertices)']
+
+
+def test_negative_resolution_is_an_error():
+    errs = errors_of('Film "fleximage" "integer xresolution" [-5]\nWorldBegin\nWorldEnd')
+    assert len(errs) >= 1 and all(e.startswith("<string>:1:18: error:") for e in errs)
+
+
+def test_missing_ply_is_an_error(tmp_path):
+    main = tmp_path / "m.lxs"
+    main.write_text('WorldBegin\nShape "plymesh" "string filename" ["gone.ply"]\nWorldEnd\n')
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_all(main, d)
+    assert 'PLY file "gone.ply" not found' in d.errors[0].message and d.errors[0].loc.line == 2
+
+
+def test_corrupt_ply_is_an_error(tmp_path):
+    (tmp_path / "bad.ply").write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                       b"end_header\n1\n")
+    main = tmp_path / "m.lxs"
+    main.write_text('WorldBegin\nShape "plymesh" "string filename" ["bad.ply"]\nWorldEnd\n')
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_all(main, d)
+    assert 'cannot use "bad.ply"' in d.errors[0].message
