@@ -172,7 +172,8 @@ class DeviceScene:
     seed: int = 0
     renderer: object = None  # the integrator side (real or stand-in)
     geometry: GeometryTables | None = None
-    standins: list = field(default_factory=list)  # names of parts still stood in (verbose)
+    accel: object = None  # luxwarp.accel.Accel
+    integrator_settings: object = None
     flm_path: str | None = None
     last_result: dict | None = None
 
@@ -181,9 +182,31 @@ class DeviceScene:
         prepare = getattr(self.renderer, "prepare", None)
         if prepare is not None:
             prepare()
+            return
+        import warp as wp
 
-    def new_worker_film(self):
-        return WorkerFilm(self.film.device_film(self.device))
+        from luxwarp.kernels.integrators.direct import render_direct
+        from luxwarp.kernels.integrators.path import render_path
+
+        kind = getattr(getattr(self.renderer, "settings", None), "type", "path")
+        kernel = render_direct if kind == "directlighting" else render_path
+        wp.load_module(kernel.module, device=self.device)
+
+    def new_worker_film(self, n_workers: int = 1):
+        """A device film for one worker. Each gets its OWN max-Y warm-up state watching
+        1/n_workers of the warm-up: one shared counter, atomically bumped by every sample
+        of every cpu thread, serialised the threads (2 threads ran no faster than 1) and
+        made the warm-up set depend on thread timing (a fixed seed must fix the image)."""
+        import math
+
+        import warp as wp
+
+        df = self.film.device_film(self.device)
+        if n_workers > 1 and df.reject_warmup > 0:
+            df.reject_count = wp.zeros(1, dtype=wp.int32, device=self.device)
+            df.reject_max_y = wp.zeros(1, dtype=wp.float32, device=self.device)
+            df.reject_warmup = int(math.ceil(df.reject_warmup / n_workers))
+        return WorkerFilm(df)
 
     def launch(self, worker_film, sample_start: int, nspp: int):
         self.renderer.launch(worker_film.device, int(sample_start), int(nspp))
@@ -221,18 +244,77 @@ def make_film(description, resolution, output, diagnostics):
 def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=None,
                   diagnostics=None, verbose=False) -> DeviceScene:
     """Build the DeviceScene for `device` (a resolved warp device name)."""
+    from luxwarp.lxs.errors import Diagnostics
+    from luxwarp.render.camera import apply_autofocus, make_camera
+    from luxwarp.render.integrators import IntegratorRenderer, integrator_settings
+    from luxwarp.render.samplers import make_sampler
+    from luxwarp.render.shading import build_shading
+
+    diagnostics = diagnostics if diagnostics is not None else Diagnostics()
     film = make_film(description, resolution, output, diagnostics)
     scene = DeviceScene(device=device, film=film, samples_per_pass=_extent_pixels(film), seed=int(seed))
-    # STAND-IN: until H3/H5/H6/H7's parts are all in, the stand-in tracer renders.
-    from luxwarp.render.standin import StandinRenderer
-
-    scene.renderer = StandinRenderer(description, film, device, seed, diagnostics)
-    scene.standins.append("integrator")
-    if verbose and scene.standins:
-        import sys
-
-        print(f"luxwarp: stand-ins in use: {', '.join(scene.standins)}", file=sys.stderr)
+    scene.geometry = build_geometry(description, diagnostics)
+    if not scene.geometry.meshes and not scene.geometry.quadrics:
+        diagnostics.warning(None, "the scene has no geometry; the image will show lights only")
+    scene.accel = build_scene_accel(scene.geometry, device)
+    settings = integrator_settings(description, diagnostics)
+    groups = [g["name"] for g in film.groups]
+    shading = build_shading(description, scene.geometry, scene.accel, device, diagnostics, groups=groups,
+                            strategy=settings.lightstrategy, shadow_rays=settings.shadowraycount)
+    camera = make_camera(description.camera, film, diagnostics)
+    apply_autofocus(camera, description.camera, film.sample_extent,
+                    lambda o, d, tmin, tmax: trace_one(scene.accel, device, o, d, tmin, tmax), diagnostics)
+    sampler = make_sampler(description.sampler, diagnostics, seed=seed)
+    scene.renderer = IntegratorRenderer(settings, shading, scene.accel.device_struct(), camera,
+                                        sampler.device_params(), film.sample_extent, device,
+                                        order=_pixel_order(sampler, film, device))
+    scene.integrator_settings = settings
     return scene
+
+
+def build_scene_accel(geometry: GeometryTables, device):
+    """H3's two-level BVH over the grouping: mesh instances first (in geometry.instances
+    order, so Hit.inst indexes it), then one instance per world quadric (Hit.prim = its
+    index in geometry.quadrics)."""
+    from luxwarp.accel import KIND_MESH, KIND_QUADRIC, InstanceInput, MeshInput, QuadricInput, build_accel
+
+    meshes = [MeshInput(m.positions, m.indices) for m in geometry.meshes]
+    instances = [InstanceInput(r.blas, np.asarray(r.world_from_instance), KIND_MESH, r.motion_end,
+                               float(r.time_start), float(r.time_end)) for r in geometry.instances]
+    quadrics = None
+    if geometry.quadrics:
+        w2o = np.stack([np.asarray(q.world_from_object, np.float64) for q in geometry.quadrics])
+        quadrics = QuadricInput(np.array([q.kind for q in geometry.quadrics], np.int32),
+                                np.stack([np.asarray(q.params, np.float32) for q in geometry.quadrics]),
+                                world_from_object=w2o)
+        instances += [InstanceInput(q, w2o[q], KIND_QUADRIC) for q in range(len(w2o))]
+    return build_accel(device, meshes, quadrics, instances)
+
+
+def trace_one(accel, device, o, d, tmin, tmax):
+    """Closest-hit distance of one world ray (autofocus), None on a miss."""
+    import warp as wp
+
+    from luxwarp.kernels.bvh_intersect import intersect_closest
+    from luxwarp.kernels.bvh_traverse import Hit
+
+    arr = lambda v, t: wp.array([v], dtype=t, device=device)  # noqa: E731
+    hits = wp.empty(1, dtype=Hit, device=device)
+    wp.launch(intersect_closest, dim=1, device=device,
+              inputs=[accel.device_struct(), arr(wp.vec3(*o), wp.vec3), arr(wp.vec3(*d), wp.vec3),
+                      arr(float(tmin), float), arr(float(tmax), float), arr(0.0, float)],
+              outputs=[hits])
+    hit = hits.numpy()[0]
+    return float(hit["t"]) if int(hit["hit"]) else None
+
+
+def _pixel_order(sampler, film, device):
+    """The pixel sampler's visit order of one pass, as a device array (a pure-function
+    sampler makes the image independent of it; it sets the memory access pattern)."""
+    import warp as wp
+
+    order = np.asarray(sampler.pixel_order(film.sample_extent), np.int32)
+    return wp.array(order, dtype=int, device=device)
 
 
 # --------------------------------------------------------------------------------------------

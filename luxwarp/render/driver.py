@@ -79,7 +79,7 @@ class Worker(threading.Thread):
         self.scene, self.index, self.n_workers = scene, index, n_workers
         self.chunk_spp, self.first_sample, self.total_spp = chunk_spp, first_sample, total_spp
         self.halt, self.lock = halt, lock
-        self.film = scene.new_worker_film()
+        self.film = scene.new_worker_film(n_workers)
         self.spp_done = 0  # samples per pixel rendered by this worker
         self.merge_request = threading.Event()
         self.merged = threading.Event()

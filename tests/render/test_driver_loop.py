@@ -32,7 +32,7 @@ class FakeScene:
         self.active = 0
         self.max_active = 0
 
-    def new_worker_film(self):
+    def new_worker_film(self, n_workers=1):
         return np.zeros(4)
 
     def launch(self, dev_film, sample_start, nspp):
