@@ -131,8 +131,10 @@ def _add_lights(pv, plotter, desc, centre, size):
                              lighting=False)
 
 
-def build_plotter(desc, off_screen=False, window_size=None):
-    """A pyvista Plotter holding the preview (the caller shows or screenshots it)."""
+def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
+    """A pyvista Plotter holding the preview (the caller shows or screenshots it).
+
+    view="camera" looks through the scene camera; "overview" from behind it, frustum in sight."""
     import pyvista as pv
 
     if off_screen:
@@ -163,23 +165,29 @@ def build_plotter(desc, off_screen=False, window_size=None):
     centre = 0.5 * (lo + hi)
     diag = float(np.linalg.norm(hi - lo)) or 1.0
     _add_lights(pv, plotter, desc, centre, 0.02 * diag)
-    eye, corners, view, up, vfov = camera_frustum(desc, 0.15 * diag)
+    eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
     lines = [np.array([eye, c]) for c in corners] + [np.array([corners[i], corners[(i + 1) % 4]]) for i in range(4)]
     for seg in lines:
         plotter.add_mesh(pv.Line(seg[0], seg[1]), color="white", line_width=2)
-    # an overview from behind and above the scene camera: the frustum and what it sees
-    reach = max(float(np.dot(centre - eye, view)), 0.2 * diag)
-    plotter.camera.position = tuple(eye - view * 0.35 * diag + up * 0.2 * diag)
-    plotter.camera.focal_point = tuple(eye + view * reach)
     plotter.camera.up = tuple(up)
-    plotter.camera.view_angle = min(vfov * 1.2 + 15.0, 110.0)
     plotter.camera.clipping_range = (1e-3 * diag, 100 * diag)
+    if view == "camera":  # exactly what the scene camera frames (vertical angle, film aspect)
+        plotter.camera.position = tuple(eye)
+        plotter.camera.focal_point = tuple(eye + view_dir * max(float(np.dot(centre - eye, view_dir)), 1e-3 * diag))
+        plotter.camera.view_angle = vfov
+    else:  # from behind and above the scene camera: the frustum and what it sees
+        reach = max(float(np.dot(centre - eye, view_dir)), 0.2 * diag)
+        plotter.camera.position = tuple(eye - view_dir * 0.35 * diag + up * 0.2 * diag)
+        plotter.camera.focal_point = tuple(eye + view_dir * reach)
+        plotter.camera.view_angle = min(vfov * 1.2 + 15.0, 110.0)
     return plotter
 
 
-def show(description, screenshot=None):
-    """Open the preview window, or write it to `screenshot` (PNG) offscreen; returns the path or None."""
-    plotter = build_plotter(description, off_screen=screenshot is not None)
+def show(description, screenshot=None, view="camera"):
+    """Open the preview window, or write it to `screenshot` (PNG) offscreen; returns the path or None.
+
+    view: "camera" (through the scene camera) or "overview" (from behind it, frustum visible)."""
+    plotter = build_plotter(description, off_screen=screenshot is not None, view=view)
     if screenshot is not None:
         plotter.screenshot(str(screenshot))
         plotter.close()

@@ -92,12 +92,19 @@ def test_screenshot(tmp_path):
     Image = pytest.importorskip("PIL.Image")
     from luxwarp.preview import show
 
-    out = tmp_path / "preview.png"
-    assert show(load_string(SCENE), screenshot=out) == str(out)
-    img = np.asarray(Image.open(out).convert("RGB")).astype(int)
-    assert img.shape[1] > img.shape[0]  # film aspect kept
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    red = (r > 120) & (g < 60) & (b < 60)
-    blue = (b > 120) & (r < 80)
-    yellow = (r > 200) & (g > 180) & (b < 80)
-    assert red.sum() > 500 and blue.sum() > 100 and yellow.sum() > 200
+    desc = load_string(SCENE)
+    counts = {}
+    for view in ("camera", "overview"):
+        out = tmp_path / f"preview_{view}.png"
+        assert show(desc, screenshot=out, view=view) == str(out)
+        img = np.asarray(Image.open(out).convert("RGB")).astype(int)
+        assert img.shape[1] > img.shape[0]  # film aspect kept
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        counts[view] = dict(red=((r > 120) & (g < 60) & (b < 60)).sum(), blue=((b > 120) & (r < 80)).sum(),
+                            yellow=((r > 200) & (g > 180) & (b < 80)).sum(), white=(img.min(-1) > 240).sum())
+    assert counts["camera"]["red"] > 3000 and counts["camera"]["blue"] > 200
+    # the overview also shows the light glyphs, the area light and the white frustum lines
+    over = counts["overview"]
+    assert over["red"] > 500 and over["blue"] > 100 and over["yellow"] > 200 and over["white"] > 200
+    # looking through the camera, the sphere at the look-at point fills more of the frame
+    assert counts["camera"]["red"] > 2 * over["red"]
