@@ -162,11 +162,12 @@ def _check_values(spec, ps, p, diagnostics) -> None:
         for op, bound in _parse_check(ps.check):
             fails = vals[~_OPS[op](vals, bound)]
             if fails.size:
-                msg = f"{_decl(p)} of {_owner(spec)} must be {op} {bound:g}, got {fails[0]:g}"
                 if ps.check_severity == "error":
-                    diagnostics.error(p.loc, msg)
+                    diagnostics.error(p.loc, f"{_decl(p)} of {_owner(spec)} must be {op} {bound:g}, "
+                                             f"got {fails[0]:g}")
                 else:
-                    diagnostics.warning(p.loc, msg)
+                    diagnostics.warning(p.loc, f"{_decl(p)} of {_owner(spec)} should be {op} "
+                                               f"{bound:g}, got {fails[0]:g}")
                 return
 
 

@@ -101,6 +101,7 @@ DEFAULTS = [
     ("filter", "mitchell", "supersample", False),
     ("filter", "sinc", "xwidth", 4.0),
     ("filter", "sinc", "tau", 3.0),
+    ("filter", "blackmanharris", "xwidth", 4.0),  # LuxRender 1.x filters/blackmanharris.cpp
     # accelerators (wiki; accepted, not applicable)
     ("accelerator", "kdtree", "intersectcost", 80),
     ("accelerator", "kdtree", "traversalcost", 1),

@@ -102,7 +102,11 @@ def test_bad_values_are_errors():
     assert check(e) == ['s.lxs:3:5: error: "float xwidth" of pixel filter "gaussian" must be > 0, got 0']
     # LuxRender clamps pixelsamples to 1: a warning
     e = entity("sampler", "random", ("integer", "pixelsamples", [0]))
-    assert check(e) == ['s.lxs:3:5: warning: "integer pixelsamples" of sampler "random" must be >= 1, got 0']
+    assert check(e) == ['s.lxs:3:5: warning: "integer pixelsamples" of sampler "random" should be >= 1, '
+                        'got 0']
+    # LuxRender renders any fov (a real scene has 700): a warning
+    e = entity("camera", "perspective", ("float", "fov", [700]))
+    assert check(e) == ['s.lxs:3:5: warning: "float fov" of camera "perspective" should be < 180, got 700']
 
 
 def test_string_not_in_choices_warns_with_what_luxrender_uses():

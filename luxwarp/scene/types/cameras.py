@@ -24,7 +24,8 @@ DISTRIBUTIONS = ("uniform", "exponential", "inverse exponential", "gaussian", "i
 
 TYPES = [
     make_type("camera", "perspective", COMMON + LENS + [
-        ("float", "fov", 90.0, {"check": ">0,<180"}),
+        # out of (0, 180) LuxRender still renders (tan of the half angle): a warning
+        ("float", "fov", 90.0, {"check": ">0,<180", "check_severity": "warning"}),
         ("integer", "blades", 0),  # < 3: circular lens
         ("string", "distribution", "uniform", {"choices": DISTRIBUTIONS}),
         ("integer", "power", 3),

@@ -49,7 +49,7 @@ TYPES = [
         ("float", "coneangle", 30.0), ("float", "conedeltaangle", 5.0)] + POWER_1X + [WIKI_I]),
     make_type("light", "distant", COMMON + [L] + FROM_TO + [("float", "theta", 0.0)]),
     make_type("light", "projection", COMMON + [
-        L, ("float", "fov", 45.0, {"check": ">0,<180"}), ("string", "mapname", ""), WIKI_I]),
+        L, ("float", "fov", 45.0, {"check": ">0,<180", "check_severity": "warning"}), ("string", "mapname", ""), WIKI_I]),
     make_type("light", "infinite", COMMON + INFINITE),
     make_type("light", "infinitesample", COMMON + INFINITE + [("integer", "imapmaxresolution", 500)]),
     make_type("light", "sky", COMMON + SKY),

@@ -21,6 +21,10 @@ COMMON = [
     ("float tex", "normalmap", None, {"texture_only": True, **NEW}),
 ]
 ROUGH = [("float tex", "uroughness", 0.1), ("float tex", "vroughness", 0.1)]
+# pre-0.8 exporters write one "roughness"; LuxRender 0.8 reads only u/vroughness
+OLD_ROUGH = [("float tex", "roughness", None, {
+    "lux_1x": True, "unread_by_08": True,
+    "note": "a pre-0.8 parameter; LuxRender 0.8 reads \"uroughness\" and \"vroughness\""})]
 COATING = [
     ("color tex", "Kd", 1.0), ("color tex", "Ks", 1.0), ("color tex", "Ka", 0.0),
     ("float tex", "d", 0.0), ("float tex", "index", 0.0)] + ROUGH
@@ -34,7 +38,7 @@ def mat(name, rows=(), common=True, **kw):
     return make_type("material", name, list(rows) + (COMMON if common else []), **kw)
 
 
-_glossy_lossy = mat("glossy_lossy", COATING)
+_glossy_lossy = mat("glossy_lossy", COATING + OLD_ROUGH)
 TYPES = [
     mat("matte", [("color tex", "Kd", 0.9), ("float tex", "sigma", 0.0)]),
     mat("mattetranslucent", [
@@ -56,8 +60,8 @@ TYPES = [
     mat("metal", [
         # a file name, else a built-in metal name; "" and unknown names give aluminium
         ("string", "filename", "", {"aliases": ("name",), "note": "\"\" = aluminium; built-ins: "
-                                    + ", ".join(METALS)})] + ROUGH),
-    mat("shinymetal", [("color tex", "Ks", 1.0), ("color tex", "Kr", 1.0)] + ROUGH + FILM),
+                                    + ", ".join(METALS)})] + ROUGH + OLD_ROUGH),
+    mat("shinymetal", [("color tex", "Ks", 1.0), ("color tex", "Kr", 1.0)] + ROUGH + FILM + OLD_ROUGH),
     mat("mirror", [("color tex", "Kr", 1.0)] + FILM),
     mat("glass", [
         ("color tex", "Kr", 1.0), ("color tex", "Kt", 1.0), ("float tex", "index", 1.5),

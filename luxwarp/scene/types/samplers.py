@@ -62,6 +62,6 @@ TYPES += [
     make_type("filter", "mitchell", _widths(2.0) + [
         ("float", "B", 1.0 / 3.0), ("float", "C", 1.0 / 3.0), ("bool", "supersample", False)]),
     make_type("filter", "sinc", _widths(4.0) + [("float", "tau", 3.0)]),
-    # LuxRender 1.x (filters/blackmanharris.cpp): half-widths 2 like mitchell
-    make_type("filter", "blackmanharris", _widths(2.0), lux_1x=True, era="1.x"),
+    # LuxRender 1.x (filters/blackmanharris.cpp): half-widths 4
+    make_type("filter", "blackmanharris", _widths(4.0), lux_1x=True, era="1.x"),
 ]
