@@ -156,3 +156,18 @@ def test_splats_and_sample_counts(make_film, device):
     # per-screen readout: sum x pixels / samples = 2 * 12 / 6
     assert xyz[0, 0, 1] == pytest.approx(4.0)
     assert film.weight.sum() == 0.0
+
+
+def test_threads_share_the_warmup(make_film, device):
+    # two device films (two CPU threads) of one film watch one warm-up together
+    film = make_film({"xresolution": 2, "yresolution": 2, "reject_warmup": 1}, "box")
+    n = film.samples_per_pass
+    a, b = film.device_film(device), film.device_film(device)
+    assert a.reject_count.ptr == b.reject_count.ptr
+    deposit(a, device, np.full(n - 1, 0.5), np.full(n - 1, 0.5), np.array([0.0, 1.0, 0.0]))
+    deposit(b, device, [0.5], [0.5], np.array([0.0, 2.0, 0.0]))  # the last warm-up contribution
+    deposit(b, device, [0.5], [0.5], np.array([0.0, 3.0, 0.0]))  # after: brighter than 2, dropped
+    deposit(a, device, [0.5], [0.5], np.array([0.0, 1.5, 0.0]))  # kept
+    film.accumulate_from_device()
+    assert film.weight[0, 0, 0] == pytest.approx(n + 1)
+    assert film.xyza[0, 0, 0, 1] == pytest.approx(n - 1 + 2.0 + 1.5)
