@@ -143,8 +143,11 @@ def _hyper_rho2(p, z):
     return (p[0] * z + p[1]) * z + p[2]
 
 
-def quadric_bounds(qd: Quadric) -> np.ndarray:
-    """Object-space box [[xmin, ymin, zmin], [xmax, ymax, zmax]]."""
+def quadric_bounds(qd, params=None) -> np.ndarray:
+    """Object-space box [[xmin, ymin, zmin], [xmax, ymax, zmax]] of a Quadric, or of
+    (kind, params) given separately (`lo, hi = quadric_bounds(kind, params)`)."""
+    if params is not None:
+        qd = Quadric(int(qd), np.asarray(params, np.float32))
     p = qd.params.astype(np.float64)
     k = qd.kind
     if k == QUADRIC_DISK:
@@ -163,8 +166,11 @@ def quadric_bounds(qd: Quadric) -> np.ndarray:
     return np.array([[-r, -r, p[1]], [r, r, p[2]]])
 
 
-def quadric_area(qd: Quadric) -> float:
-    """Area of the clipped surface (float64; matches kernels.quadrics.quadric_area)."""
+def quadric_area(qd, params=None) -> float:
+    """Area of the clipped surface (float64; matches kernels.quadrics.quadric_area);
+    takes a Quadric or (kind, params)."""
+    if params is not None:
+        qd = Quadric(int(qd), np.asarray(params, np.float32))
     p = qd.params.astype(np.float64)
     k = qd.kind
     phimax = p[5] if k == QUADRIC_HYPERBOLOID else p[3]
@@ -212,6 +218,13 @@ def quadric_points(qd: Quadric, u, v) -> np.ndarray:
         z = p[3] + v * (p[4] - p[3])
         rho = np.sqrt(np.maximum(_hyper_rho2(p, z), 0.0))
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
+
+
+def pack_quadrics(quadrics):
+    """(kinds (Q,) int32, params (Q, 8) float32) for the device arrays."""
+    kinds = np.array([q.kind for q in quadrics], np.int32)
+    params = np.stack([q.params for q in quadrics]).astype(np.float32) if quadrics else np.zeros((0, 8), np.float32)
+    return kinds, params
 
 
 def grid_triangles(nu: int, nv: int) -> np.ndarray:

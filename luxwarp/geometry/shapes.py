@@ -18,14 +18,15 @@ from .heightfield import build_heightfield
 from .meshes import TriangleMesh, _loc, build_triangle_mesh, finish_mesh, refine_mesh
 from .nurbs import build_nurbs
 from .ply import PlyError, read_ply
-from .quadrics_host import QUADRIC_TYPES, Quadric, grid_triangles, quadric_area, quadric_from_shape, \
-    tessellate_quadric
+from .quadrics_host import QUADRIC_TYPES, Quadric, grid_triangles, pack_quadrics, quadric_area, quadric_bounds, \
+    quadric_from_shape, tessellate_quadric
 from .subdivision import vertex_normals
 
 MESH_TYPES = frozenset({"trianglemesh", "waldtrianglemesh", "barytrianglemesh", "mesh", "loopsubdiv"})
 PLANE_HALF_SIZE = 1.0e4  # the 1.x-era infinite `plane`, as a large square
 
-__all__ = ["TriangleMesh", "Quadric", "build_shape", "shape_area", "tessellate_part", "SHAPE_TYPES"]
+__all__ = ["TriangleMesh", "Quadric", "build_shape", "shape_area", "tessellate_part", "SHAPE_TYPES",
+           "quadric_bounds", "quadric_area", "pack_quadrics"]
 
 
 def build_plymesh(shape, base_dir, diagnostics):

@@ -115,3 +115,17 @@ def test_full_sphere_area_and_lux_clipped_area():
     assert quadric_area(quadric("sphere", radius=2.0, zmin=0.0, phimax=90.0)) == pytest.approx(math.pi / 2 * 2 * 2)
     assert quadric_area(quadric("disk", radius=1.0)) == pytest.approx(math.pi)
     assert quadric_area(quadric("cone", radius=1.0, height=1.0)) == pytest.approx(math.pi * math.sqrt(2))
+
+
+@pytest.mark.parametrize("kind,p", CASES, ids=IDS)
+def test_bounds_contain_surface_tightly(kind, p):
+    from luxwarp.geometry.shapes import pack_quadrics, quadric_bounds
+
+    qd = quadric(kind, **p)
+    pos, _ = tessellate_quadric(qd, 64, 64)
+    lo, hi = quadric_bounds(qd.kind, qd.params)  # the (kind, params) form the BVH uses
+    assert np.all(pos >= lo - 1e-5) and np.all(pos <= hi + 1e-5)
+    # tight in z (exact range) and within the radius box
+    assert pos[:, 2].min() == pytest.approx(lo[2], abs=1e-5) and pos[:, 2].max() == pytest.approx(hi[2], abs=1e-5)
+    kinds, params = pack_quadrics([qd, qd])
+    assert kinds.tolist() == [qd.kind] * 2 and params.shape == (2, 8) and params.dtype == np.float32
