@@ -6,9 +6,12 @@ raster positions. Output: raw weighted sums, read and tone-mapped on the host
 film_add_sample: 0.8's filtered per-pixel buffer (per-sample normalised weights
 over the whole footprint, positions quantised to 1/res pixel, fact sheet §4.3).
 film_splat / film_splat_filtered: the per-screen buffer (light tracing, MLT),
-read out as sum * pixels / samples. Rejection on the device: non-finite or
-negative values, and the max-luminance warm-up rule (§4.5); the
-outlierrejection_k density test is not done (the host warns).
+read out as sum * pixels / samples. Rejection on the device: non-finite
+(any of X, Y, Z; 0.8 checks Y only) or negative Y/alpha/weight, and the
+max-luminance warm-up rule (§4.5), whose state is shared by all device films of
+one Film on a device (Warp's CPU atomics are plain adds, so concurrent CPU
+threads may lose the odd count or max update); the outlierrejection_k density
+test is not done (the host warns).
 """
 
 import warp as wp
