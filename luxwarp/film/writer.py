@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import outputs
-from .pipeline import GREY_EXR, GREY_LDR, ColourSpace, imaging, to_ldr
+from .pipeline import GREY_EXR, GREY_LDR, ColourSpace, imaging, limit
 
 
 def _channels(film, fmt):
@@ -81,8 +81,6 @@ def write_images(film) -> list:
         written.append(_exr(film, rgb, alpha, straight_ok))
     if not (s.write_png or s.write_tga):
         return written
-    from .pipeline import limit
-
     ldr = limit(rgb, s.ldr_clamp_method, cs)
     if s.write_tga:
         path = film.output_base + ".tga"
@@ -103,4 +101,4 @@ def write_images(film) -> list:
     return written
 
 
-__all__ = ["write_images", "to_ldr"]
+__all__ = ["write_images"]
