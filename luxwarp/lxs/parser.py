@@ -164,13 +164,18 @@ class Parser:
         if code == "S" and tok.kind is STRING:
             return self.advance().value
         if code == "N" and tok.kind is NUMBER:
+            if not np.isfinite(tok.value):
+                self.error(tok.loc, f"{stmt.value}: number out of range (not finite)")
             return self.advance().value
         if code == "A" and tok.kind in (ARRAY, LBRACKET):
             values, strings, loc = self.bracketed()
             if strings or len(values) != 16:
                 got = f"{len(values)} strings" if strings else f"{len(values)} numbers"
                 self.error(loc, f"{stmt.value} expects 16 numbers, got {got}")
-            return np.asarray(values, dtype=np.float64)
+            values = np.asarray(values, dtype=np.float64)
+            if not np.isfinite(values).all():
+                self.error(loc, f"{stmt.value}: number out of range (not finite)")
+            return values
         self.error(tok.loc, f"syntax error: {stmt.value} expects {_ARG_NAMES[code]}, found {describe(tok)}")
 
     def bracketed(self):

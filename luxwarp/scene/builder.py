@@ -152,14 +152,22 @@ class Builder(WorldStatements):
     def Identity(self, loc):
         self.ctm = np.eye(4)
 
+    def _concat(self, loc, statement, m):
+        with np.errstate(all="ignore"):
+            ctm = self.ctm @ m
+        if not np.isfinite(ctm).all():
+            self.diag.error(loc, f"{statement}: the transform overflows (not finite)")
+            return
+        self.ctm = ctm
+
     def Translate(self, loc, dx, dy, dz):
-        self.ctm = self.ctm @ xf.translate(dx, dy, dz)
+        self._concat(loc, "Translate", xf.translate(dx, dy, dz))
 
     def Scale(self, loc, sx, sy, sz):
-        self.ctm = self.ctm @ xf.scale(sx, sy, sz)
+        self._concat(loc, "Scale", xf.scale(sx, sy, sz))
 
     def Rotate(self, loc, angle, x, y, z):
-        self.ctm = self.ctm @ xf.rotate(angle, x, y, z)
+        self._concat(loc, "Rotate", xf.rotate(angle, x, y, z))
 
     def LookAt(self, loc, ex, ey, ez, lx, ly, lz, ux, uy, uz):
         m = xf.look_at((ex, ey, ez), (lx, ly, lz), (ux, uy, uz))
@@ -167,13 +175,13 @@ class Builder(WorldStatements):
             self.diag.warning(loc, "LookAt: the view direction is zero or parallel to the up vector; "
                                    "ignored")
             return
-        self.ctm = self.ctm @ m
+        self._concat(loc, "LookAt", m)
 
     def Transform(self, loc, values):
         self.ctm = xf.from_column_major(values)
 
     def ConcatTransform(self, loc, values):
-        self.ctm = self.ctm @ xf.from_column_major(values)
+        self._concat(loc, "ConcatTransform", xf.from_column_major(values))
 
     def CoordinateSystem(self, loc, name):
         self.named_coords[name] = self.ctm.copy()

@@ -22,11 +22,12 @@ def scale(sx, sy, sz) -> np.ndarray:
 
 def rotate(angle_degrees, x, y, z) -> np.ndarray:
     axis = np.array([x, y, z], dtype=np.float64)
-    length = np.linalg.norm(axis)
+    with np.errstate(all="ignore"):
+        length = np.linalg.norm(axis)
+        n = axis / length
     m = np.eye(4)
-    if length == 0.0:
+    if length == 0.0 or not np.isfinite(n).all():
         return m
-    n = axis / length
     a = np.radians(angle_degrees)
     cross = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
     m[:3, :3] = np.cos(a) * np.eye(3) + (1 - np.cos(a)) * np.outer(n, n) + np.sin(a) * cross
@@ -36,19 +37,18 @@ def rotate(angle_degrees, x, y, z) -> np.ndarray:
 def look_at(eye, look, up) -> np.ndarray | None:
     """camera_from_world for LookAt, or None when dir and up are degenerate."""
     eye, look, up = (np.asarray(v, dtype=np.float64) for v in (eye, look, up))
-    d = look - eye
-    if np.linalg.norm(d) == 0.0:
+    with np.errstate(all="ignore"):
+        d = look - eye
+        d = d / np.linalg.norm(d)
+        r = np.cross(d, up)
+        r = r / np.linalg.norm(r)
+        u = np.cross(r, d)
+    if not (np.isfinite(d).all() and np.isfinite(r).all() and np.isfinite(u).all()):
         return None
-    d /= np.linalg.norm(d)
-    r = np.cross(d, up)
-    if np.linalg.norm(r) == 0.0:
-        return None
-    r /= np.linalg.norm(r)
-    u = np.cross(r, d)
     world_from_camera = np.eye(4)
     world_from_camera[:3, 0], world_from_camera[:3, 1] = r, u
     world_from_camera[:3, 2], world_from_camera[:3, 3] = d, eye
-    return np.linalg.inv(world_from_camera)
+    return inverse(world_from_camera)
 
 
 def from_column_major(values) -> np.ndarray:
@@ -62,11 +62,13 @@ def to_column_major(m: np.ndarray) -> list:
 
 def inverse(m: np.ndarray) -> np.ndarray | None:
     try:
-        inv = np.linalg.inv(m)
+        with np.errstate(all="ignore"):
+            inv = np.linalg.inv(m)
     except np.linalg.LinAlgError:
         return None
     return inv if np.isfinite(inv).all() else None
 
 
 def swaps_handedness(m: np.ndarray) -> bool:
-    return bool(np.linalg.det(m[:3, :3]) < 0.0)
+    with np.errstate(all="ignore"):
+        return bool(np.linalg.det(m[:3, :3]) < 0.0)
