@@ -74,14 +74,27 @@ class ParamSpec:
         return type_word in self.type_words(tex_class)
 
     def find(self, params: ParamSet, name: str | None = None, tex_class: str | None = None):
-        """The Param given for this spec (under its name or an alias), or None."""
+        """The Param given for this spec (under its name or an alias), or None.
+
+        As LuxRender's typed lookups: only the right type word, and for fixed-size
+        parameters only the right number of elements (`"float fov" [30 40]` is not fov;
+        registry.validate reports it).
+        """
         names = (name,) if name is not None and name != self.name else self.names
         for n in names:
             for type_word in self.type_words(tex_class):
                 p = params.params.get((type_word, n))
-                if p is not None:
+                if p is not None and self._count_ok(p):
                     return p
         return None
+
+    def _count_ok(self, p) -> bool:
+        count = 1 if p.type == "texture" else self.count
+        if count is None:
+            return True
+        if p.type in TRIPLES and len(p.values) != 3 * count:
+            return False
+        return p.count == count
 
     def lookup(self, params: ParamSet, name: str | None = None, tex_class: str | None = None):
         """The value given in `params` for this spec (marked used), or None."""
@@ -124,7 +137,8 @@ def value_of(p, count):
         arr = arr[: 3 * n].reshape(n, 3)
         return arr[0] if count == 1 and n == 1 else arr
     if p.type == "integer":
-        arr = np.trunc(arr).astype(np.int64)
+        with np.errstate(invalid="ignore"):
+            arr = np.trunc(np.nan_to_num(arr)).astype(np.int64)
         return int(arr[0]) if count == 1 and len(arr) == 1 else arr
     return float(arr[0]) if count == 1 and len(arr) == 1 else arr
 

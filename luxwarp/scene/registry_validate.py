@@ -69,8 +69,8 @@ def _check_type(spec: TypeSpec, loc, diagnostics) -> None:
 def _check_param(spec, generic, p, tex_class, quiet, diagnostics) -> None:
     candidates = spec.params.candidates(p.name)
     if not candidates:
-        diagnostics.warning(p.loc, f"unknown parameter {_decl(p)} for {_owner(spec)}"
-                                   + did_you_mean(p.name, spec.all_names()))
+        hint = did_you_mean(p.name, spec.all_names()) or _elsewhere(spec, p.name)
+        diagnostics.warning(p.loc, f"unknown parameter {_decl(p)} for {_owner(spec)}{hint}")
         return
     ps = next((c for c in candidates if c.accepts_type(p.type, tex_class)), None)
     if ps is None:
@@ -92,6 +92,21 @@ def _check_param(spec, generic, p, tex_class, quiet, diagnostics) -> None:
     elif ps.lux_1x:
         diagnostics.warn_once(("registry-param", spec.category, spec.name, ps.name), p.loc,
                               f"{_decl(p)} of {_owner(spec)}: {ps.note or 'not a LuxRender 0.8 parameter'}")
+
+
+def _elsewhere(spec: TypeSpec, name: str) -> str:
+    """' (a parameter of camera "perspective")' when other types of the category have it."""
+    from .registry import category_word, lookup, types_of
+
+    owners = []
+    for t in types_of(spec.category):
+        other = lookup(spec.category, t)
+        if t != spec.name and other.alias_of is None and other.params.candidates(name):
+            owners.append(t)
+    if not owners:
+        return ""
+    shown = ", ".join(f'"{t}"' for t in owners[:3]) + (", ..." if len(owners) > 3 else "")
+    return f" (a parameter of {category_word(spec.category)} {shown})"
 
 
 def _expected_type(ps: ParamSpec, name: str, tex_class) -> str:
@@ -150,7 +165,11 @@ def _check_values(spec, ps, p, diagnostics) -> None:
         return
     if p.type == "texture":
         return
-    vals = np.asarray(p.values, dtype=np.float64)
+    try:
+        vals = np.asarray(p.values, dtype=np.float64)
+    except (TypeError, ValueError):
+        diagnostics.error(p.loc, f"{_decl(p)} of {_owner(spec)}: expected numbers")
+        return
     bad = vals[~np.isfinite(vals) | (np.abs(vals) > FLOAT32_MAX)]
     if bad.size:
         diagnostics.error(p.loc, f"{_decl(p)} of {_owner(spec)}: {bad[0]:g} is not a finite "
@@ -187,6 +206,7 @@ def _check_choices(spec, ps, p, diagnostics) -> None:
     from . import support
 
     for value in p.values:
+        value = str(value)
         if ps.choices and value not in ps.choices:
             fallback = ps.fallback if ps.fallback is not None else ps.default
             shown = ", ".join(f'"{c}"' for c in ps.choices)
@@ -237,8 +257,10 @@ def _param_line(ps: ParamSpec) -> str:
         extra.append("alias " + ", ".join(ps.aliases))
     if ps.choices:
         extra.append("one of " + "|".join(str(c) for c in ps.choices))
-    if ps.lux_1x:
-        extra.append("1.x/pre-0.8")
+    if ps.unread_by_08:
+        extra.append("not read by 0.8")
+    elif ps.lux_1x:
+        extra.append("not in 0.8")
     if ps.status != SUPPORTED:
         extra.append(ps.status)
     if ps.note and ps.default is None:

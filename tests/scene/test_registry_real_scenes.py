@@ -38,7 +38,7 @@ def test_real_scenes_use_only_registered_parameters():
             pass
         for item in d.items:
             if item.message.startswith("unknown parameter"):
-                unknown.add(item.message.split(" (did you mean")[0])
+                unknown.add(item.message.split(" (")[0])
             # the registry's own errors (counts, values, unknown types) on complete scenes
             registry_error = any(w in item.message for w in ("wrong number of values", "must be",
                                                              "not a finite", "unknown", "cannot be"))

@@ -44,6 +44,12 @@ def test_unknown_parameter_with_did_you_mean():
     ]
 
 
+def test_unknown_parameter_names_the_types_that_have_it():
+    e = entity("camera", "orthographic", ("float", "fov", [30]))
+    assert check(e) == ['s.lxs:3:5: warning: unknown parameter "float fov" for camera "orthographic" '
+                        '(a parameter of camera "perspective")']
+
+
 def test_did_you_mean_uses_aliases_and_the_types_own_names():
     e = entity("surfaceintegrator", "path", ("integer", "maxdeph", [5]))
     assert check(e) == ['s.lxs:3:5: warning: unknown parameter "integer maxdeph" for surface '
@@ -220,3 +226,35 @@ def test_every_type_validates_its_own_defaults(category):
                    **({"name": "t", "tex_class": tex_class} if tex_class else {}))
         for msg in check(e):
             assert "error" not in msg and "unknown" not in msg and "not one of" not in msg, msg
+
+
+def test_wrong_count_is_reported_and_not_used():
+    """As LuxRender's one-value lookups: "float fov" [30 40] is not fov (error, default used)."""
+    e = entity("camera", "perspective", ("float", "fov", [30, 40]), ("point", "screenwindow", [0, 0, 0]))
+    e.spec = registry.lookup("camera", "perspective")
+    msgs = check(e)
+    assert msgs[0] == ('s.lxs:3:5: error: wrong number of values for "float fov" [30 40] of camera '
+                       '"perspective": expected 1 float, got 2 numbers')
+    assert e.get("fov") == 90.0
+
+
+def test_validate_never_raises_on_odd_values():
+    """Random parameters of every type word on every registered type: only diagnostics."""
+    rng = np.random.default_rng(3)
+    words = ("float", "integer", "bool", "point", "vector", "normal", "string", "texture", "color")
+    numbers = np.array([0, 1, -1, 0.5, 700, 1e40, np.nan, np.inf])
+    for spec in registry.all_specs():
+        names = list(spec.params.keys())[:6] + ["zz"]
+        params = []
+        for _ in range(4):
+            word, n = words[rng.integers(len(words))], int(rng.integers(0, 7))
+            name = names[rng.integers(len(names))].split(":")[0]
+            vals = ["true", "x", ""][: n] if word in ("string", "texture", "bool") else \
+                numbers[rng.integers(len(numbers), size=n)]
+            params.append((word, name, vals))
+        kw = {"cls": Texture, "name": "t", "tex_class": "color"} if spec.category == "texture" else {}
+        e = entity(spec.category, spec.name, *params, **kw)
+        check(e)
+        e.spec = registry.spec_for(e)
+        for ps in spec.params.values():
+            e.get(ps.name)
