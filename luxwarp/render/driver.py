@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import signal
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -28,14 +29,41 @@ def resolve_device(device: str, verbose: bool = False) -> str:
     import luxwarp.kernels  # noqa: F401 - sets warp's no-backward config first
     import warp as wp
 
-    # warp 1.19 reports module loads at INFO level: shown with --verbose only
-    wp.config.log_level = wp.LOG_INFO if verbose else wp.LOG_WARNING
-    wp.init()
+    # warp 1.19 reports module loads at INFO level: shown with --verbose only; its
+    # "no CUDA driver" warning at init is noise on cpu-only machines unless verbose
+    wp.config.log_level = wp.LOG_INFO if verbose else wp.LOG_ERROR
+    if verbose:
+        wp.init()
+    else:
+        with _native_stderr_silenced():  # the driver warning is printed by warp's C++ code
+            wp.init()
+        wp.config.log_level = wp.LOG_WARNING
     if device in (None, "auto"):
         return "cuda:0" if wp.is_cuda_available() else "cpu"
     if device.startswith("cuda") and not wp.is_cuda_available():
         raise RuntimeError(f"device {device!r} requested but warp sees no CUDA device")
     return "cuda:0" if device == "cuda" else device
+
+
+class _native_stderr_silenced:
+    """Redirect file descriptor 2 to /dev/null for the duration (C-level prints)."""
+
+    def __enter__(self):
+        sys.stderr.flush()
+        try:
+            self.saved = os.dup(2)
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, 2)
+            os.close(devnull)
+        except OSError:
+            self.saved = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            os.dup2(self.saved, 2)
+            os.close(self.saved)
+        return False
 
 
 def default_threads(device: str) -> int:
@@ -271,6 +299,9 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
         write_interval=film.write_interval, flm_interval=compile_mod.flm_interval(scene),
         start_spp=start_spp)
     result = loop.run()
-    files = list(loop.written) + compile_mod.write_images(scene) + compile_mod.write_flm(scene)
-    return RenderResult(list(dict.fromkeys(files)), scene, result["spp"], start_spp,
-                        result["samples"], result["seconds"], result["reason"])
+    files = list(dict.fromkeys(list(loop.written) + compile_mod.write_images(scene)
+                                + compile_mod.write_flm(scene)))
+    if not quiet and files:
+        print("wrote " + ", ".join(files), file=sys.stderr)
+    return RenderResult(files, scene, result["spp"], start_spp, result["samples"],
+                        result["seconds"], result["reason"])

@@ -12,9 +12,11 @@ import time
 
 
 def format_seconds(seconds: float) -> str:
-    """'42 s', '3 min 05 s', '2 h 07 min'; '--' when unknown."""
+    """'4.2 s', '42 s', '3 min 05 s', '2 h 07 min'; '--' when unknown."""
     if seconds is None or seconds != seconds or seconds < 0 or seconds == float("inf"):
         return "--"
+    if seconds < 10:
+        return f"{seconds:.1f} s"
     seconds = int(round(seconds))
     if seconds < 60:
         return f"{seconds} s"

@@ -137,7 +137,7 @@ def test_chunk_size_is_deterministic_and_bounded():
 def test_progress_line_and_time_left():
     p = Progress(halt_spp=64, stream=None, quiet=True)
     line = p.line(16, 16 * 1000, 2.0)
-    assert line.startswith("16.0/64 spp") and "8.0 ksamples/s" in line and "6 s left" in line
+    assert line.startswith("16.0/64 spp") and "8.0 ksamples/s" in line and "6.0 s left" in line
     assert "until stopped" in Progress(quiet=True).line(3, 300, 1.0)
     assert time_left(16, 2.0, 64, None) == pytest.approx(6.0)
     assert time_left(16, 2.0, 64, 3.0) == pytest.approx(1.0)
