@@ -29,7 +29,7 @@ def _decl(p) -> str:
 
 
 def check_entity(entity, diagnostics) -> None:
-    from .registry import lookup, spec_for, unknown_type_message
+    from .registry import spec_for, unknown_type_message
 
     spec = spec_for(entity)
     if spec is None:
@@ -43,9 +43,8 @@ def check_entity(entity, diagnostics) -> None:
     _check_type(spec, entity.loc, diagnostics)
     # the parameters of a type rendered as something else are covered by its one warning
     quiet = spec.status != SUPPORTED
-    generic = lookup(spec.category, spec.name) or spec
     for p in entity.params:
-        _check_param(spec, generic, p, tex_class, quiet, diagnostics)
+        _check_param(spec, p, tex_class, quiet, diagnostics)
 
 
 def _check_type(spec: TypeSpec, loc, diagnostics) -> None:
@@ -66,7 +65,7 @@ def _check_type(spec: TypeSpec, loc, diagnostics) -> None:
                                         f"accepted{target}")
 
 
-def _check_param(spec, generic, p, tex_class, quiet, diagnostics) -> None:
+def _check_param(spec, p, tex_class, quiet, diagnostics) -> None:
     candidates = spec.params.candidates(p.name)
     if not candidates:
         hint = did_you_mean(p.name, spec.all_names()) or _elsewhere(spec, p.name)
@@ -90,8 +89,9 @@ def _check_param(spec, generic, p, tex_class, quiet, diagnostics) -> None:
         note = f": {ps.status_note}" if ps.status_note else ""
         diagnostics.warning(p.loc, f"{_decl(p)} of {_owner(spec)}{era} is ignored ({why}{note})")
     elif ps.lux_1x:
+        note = ps.note or "not a LuxRender 0.8 parameter"
         diagnostics.warn_once(("registry-param", spec.category, spec.name, ps.name), p.loc,
-                              f"{_decl(p)} of {_owner(spec)}: {ps.note or 'not a LuxRender 0.8 parameter'}")
+                              f"{_decl(p)} of {_owner(spec)}: {note}")
 
 
 def _elsewhere(spec: TypeSpec, name: str) -> str:

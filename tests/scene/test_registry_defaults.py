@@ -513,3 +513,20 @@ def test_every_documented_scene_parameter_is_registered():
                     (type_name, name) not in DOC_EXCEPTIONS:
                 missing.append((type_name, name))
     assert not missing
+
+
+def test_support_table_names_only_registered_types_and_parameters():
+    """luxwarp/scene/support.py is edited by later issues: a typo there must fail here."""
+    from luxwarp.scene import support
+
+    for category, name in list(support.SUBSTITUTED_TYPES) + list(support.UNSUPPORTED_TYPES):
+        assert registry.lookup(category, name) is not None, (category, name)
+    for category, type_name, param in list(support.PARAM_STATUS) + list(support.CHOICE_SUBSTITUTES):
+        types = registry.types_of(category) if type_name == "*" else [type_name]
+        assert any(param in registry.lookup(category, t).params for t in types), (category, type_name, param)
+    for (category, type_name, param), table in support.CHOICE_SUBSTITUTES.items():
+        types = registry.types_of(category) if type_name == "*" else [type_name]
+        for t in types:
+            spec = registry.lookup(category, t).params.get(param)
+            if spec is not None and spec.choices:
+                assert set(table) <= set(spec.choices) and set(table.values()) <= set(spec.choices)
