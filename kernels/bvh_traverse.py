@@ -1,12 +1,12 @@
 """Two-level BVH traversal: trace_closest / trace_shadow over instances (top level) of triangle meshes and
 quadrics (bottom level). In: an Accel struct (luxwarp.accel.build_accel(...).device_struct()) and a ray
 (o, d, tmin, tmax, time); out: a Hit record (closest) or 0/1 (shadow). Ordered (near-first) traversal of BVH2
-nodes with both child boxes in the parent; one stack for both levels, a return mark between them.
+nodes with both child boxes in the parent; one stack for both levels.
 """
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import FLT_BIG, RETURN_MARK, STACK_SIZE, StackVec, safe_inverse, slab_entry
+from luxwarp.kernels.bvh_common import FLT_BIG, STACK_SIZE, StackVec, safe_inverse, slab_entry
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
@@ -84,91 +84,55 @@ def world_from_instance(accel: Accel, inst: int, time: float) -> wp.mat44:
 
 
 @wp.func
+def child_entries(b0: wp.vec4, b1: wp.vec4, b2: wp.vec4, o_scaled: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> wp.vec2:
+    """Entry distances into the two child boxes of a node (FLT_BIG = missed)."""
+    t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o_scaled, inv_d, tmin, tmax)
+    t1 = slab_entry(wp.vec3(b1[2], b1[3], b2[0]), wp.vec3(b2[1], b2[2], b2[3]), o_scaled, inv_d, tmin, tmax)
+    return wp.vec2(t0, t1)
+
+
+@wp.func
 def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int) -> Hit:
+    """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
+    the same stack above the outer loop's entries (sp_base)."""
     hit = Hit()
     hit.t = -1.0
     hit.inst = -1
     best_t = tmax
     stack = StackVec()
     sp = int(0)
-    level = int(0)  # 0: instance tree, 1: inside the triangle tree of instance `inst`
-    inst = int(-1)
-    ro = o
-    rd = d
-    inv_d = safe_inverse(rd)
-    o_scaled = wp.cw_mul(ro, inv_d)
-    shear = make_ray_shear(ro, rd)
+    inv_d = safe_inverse(d)
+    o_scaled = wp.cw_mul(o, inv_d)
+    tlas_bounds = accel.tlas_bounds
+    tlas_child = accel.tlas_child
+    blas_bounds = accel.blas_bounds
+    blas_child = accel.blas_child
+    tri_verts = accel.tri_verts
     cur = accel.tlas_root
     while True:
-        if cur == RETURN_MARK:  # back to the world ray
-            level = 0
-            ro = o
-            rd = d
-            inv_d = safe_inverse(rd)
-            o_scaled = wp.cw_mul(ro, inv_d)
-        elif cur >= 0:  # inner node: order the children by entry distance
-            b0 = wp.vec4()
-            b1 = wp.vec4()
-            b2 = wp.vec4()
-            ch = wp.vec2i()
-            if level == 0:
-                b0 = accel.tlas_bounds[3 * cur]
-                b1 = accel.tlas_bounds[3 * cur + 1]
-                b2 = accel.tlas_bounds[3 * cur + 2]
-                ch = accel.tlas_child[cur]
-            else:
-                b0 = accel.blas_bounds[3 * cur]
-                b1 = accel.blas_bounds[3 * cur + 1]
-                b2 = accel.blas_bounds[3 * cur + 2]
-                ch = accel.blas_child[cur]
-            t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o_scaled, inv_d, tmin, best_t)
-            t1 = slab_entry(wp.vec3(b1[2], b1[3], b2[0]), wp.vec3(b2[1], b2[2], b2[3]), o_scaled, inv_d, tmin, best_t)
-            if t0 < FLT_BIG and t1 < FLT_BIG:
+        if cur >= 0:  # inner node of the instance tree
+            te = child_entries(tlas_bounds[3 * cur], tlas_bounds[3 * cur + 1], tlas_bounds[3 * cur + 2],
+                               o_scaled, inv_d, tmin, best_t)  # fmt: skip
+            ch = tlas_child[cur]
+            if te[0] < FLT_BIG and te[1] < FLT_BIG:
                 if sp >= STACK_SIZE:
                     wp.atomic_add(accel.overflow, 0, 1)
                     return hit
-                if t1 < t0:
-                    stack[sp] = ch[0]
-                    cur = ch[1]
-                else:
-                    stack[sp] = ch[1]
-                    cur = ch[0]
+                near = wp.where(te[1] < te[0], ch[1], ch[0])
+                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                 sp += 1
+                cur = near
                 continue
-            if t0 < FLT_BIG:
+            if te[0] < FLT_BIG:
                 cur = ch[0]
                 continue
-            if t1 < FLT_BIG:
+            if te[1] < FLT_BIG:
                 cur = ch[1]
                 continue
-        else:  # leaf
+        else:  # leaf of instances
             code = -cur - 1
-            first = code >> 4
-            cnt = code & 15
-            if level == 1:
-                for k in range(first, first + cnt):
-                    r = intersect_triangle(shear, accel.tri_verts[3 * k], accel.tri_verts[3 * k + 1],
-                                           accel.tri_verts[3 * k + 2], tmin, best_t)  # fmt: skip
-                    if r[0] >= 0.0:
-                        best_t = r[0]
-                        hit.t = r[0]
-                        hit.hit = 1
-                        hit.inst = inst
-                        hit.geom = -1  # filled below from the instance
-                        hit.prim = accel.tri_prim[k]
-                        hit.u = r[1]
-                        hit.v = r[2]
-                        hit.kind = KIND_TRIANGLE
-                        if any_hit == 1:
-                            return hit
-            elif cnt > 0:  # one instance of the leaf now, the rest later
-                if sp + 2 >= STACK_SIZE:
-                    wp.atomic_add(accel.overflow, 0, 1)
-                    return hit
-                if cnt > 1:
-                    stack[sp] = -((first + 1) * 16 + cnt - 1) - 1
-                    sp += 1
-                inst = accel.tlas_order[first]
+            for k in range(code >> 4, (code >> 4) + (code & 15)):
+                inst = accel.tlas_order[k]
                 xf = instance_from_world(accel, inst, time)
                 io = wp.transform_point(xf, o)
                 idir = wp.transform_vector(xf, d)
@@ -187,25 +151,61 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                         hit.kind = KIND_QUADRIC
                         if any_hit == 1:
                             return hit
-                else:
-                    root = accel.blas_root[geom]
-                    if root != -1:
-                        stack[sp] = RETURN_MARK
-                        sp += 1
-                        level = 1
-                        ro = io
-                        rd = idir
-                        inv_d = safe_inverse(rd)
-                        o_scaled = wp.cw_mul(ro, inv_d)
-                        shear = make_ray_shear(ro, rd)
-                        cur = root
-                        continue
+                    continue
+                # triangle tree of this instance
+                i_inv = safe_inverse(idir)
+                i_os = wp.cw_mul(io, i_inv)
+                shear = make_ray_shear(io, idir)
+                sp_base = sp
+                bcur = accel.blas_root[geom]
+                while True:
+                    if bcur >= 0:
+                        te = child_entries(blas_bounds[3 * bcur], blas_bounds[3 * bcur + 1], blas_bounds[3 * bcur + 2],
+                                           i_os, i_inv, tmin, best_t)  # fmt: skip
+                        ch = blas_child[bcur]
+                        if te[0] < FLT_BIG and te[1] < FLT_BIG:
+                            if sp >= STACK_SIZE:
+                                wp.atomic_add(accel.overflow, 0, 1)
+                                return hit
+                            near = wp.where(te[1] < te[0], ch[1], ch[0])
+                            stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                            sp += 1
+                            bcur = near
+                            continue
+                        if te[0] < FLT_BIG:
+                            bcur = ch[0]
+                            continue
+                        if te[1] < FLT_BIG:
+                            bcur = ch[1]
+                            continue
+                    else:
+                        leaf = -bcur - 1
+                        for j in range(leaf >> 4, (leaf >> 4) + (leaf & 15)):
+                            r = intersect_triangle(shear, tri_verts[3 * j], tri_verts[3 * j + 1], tri_verts[3 * j + 2],
+                                                   tmin, best_t)  # fmt: skip
+                            if r[0] >= 0.0:
+                                best_t = r[0]
+                                hit.t = r[0]
+                                hit.hit = 1
+                                hit.inst = inst
+                                hit.geom = geom
+                                hit.prim = j  # slot; mapped to the mesh's triangle index at the end
+                                hit.u = r[1]
+                                hit.v = r[2]
+                                hit.kind = KIND_TRIANGLE
+                                if any_hit == 1:
+                                    hit.prim = accel.tri_prim[j]
+                                    return hit
+                    if sp == sp_base:
+                        break
+                    sp -= 1
+                    bcur = stack[sp]
         if sp == 0:
             break
         sp -= 1
         cur = stack[sp]
     if hit.hit == 1 and hit.kind == KIND_TRIANGLE:
-        hit.geom = accel.inst_geom[hit.inst]
+        hit.prim = accel.tri_prim[hit.prim]
     return hit
 
 

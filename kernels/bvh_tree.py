@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_refit
-from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS
+from luxwarp.kernels import bvh_build, bvh_ploc, bvh_refit
+from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
 
@@ -20,8 +20,8 @@ class Tree:
     child: wp.array  # vec2i per node: encoded child references
     order: wp.array  # int32 per slot: primitive index
     roots: wp.array  # int32 per segment: encoded root reference (-1 = empty)
-    seg_lower: wp.array  # vec3 per segment: box of its primitives
-    seg_upper: wp.array
+    seg_lower: wp.array | None  # vec3 per segment: box of its primitives
+    seg_upper: wp.array | None
     n_prims: int
     n_nodes: int
 
@@ -34,61 +34,133 @@ def _morton_bits(n_seg):
     return bits, seg_bits
 
 
-def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0):
-    """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids."""
+def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=16):
+    """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
+    method "ploc" (default; falls back to "lbvh" if its depth could threaten the traversal stack) or "lbvh"."""
     n = lower.shape[0]
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
-    seg_clo = wp.full(n_seg, wp.vec3(3.0e38), dtype=wp.vec3, device=device)
-    seg_chi = wp.full(n_seg, wp.vec3(-3.0e38), dtype=wp.vec3, device=device)
-    seg_blo = wp.full(n_seg, wp.vec3(3.0e38), dtype=wp.vec3, device=device)
-    seg_bhi = wp.full(n_seg, wp.vec3(-3.0e38), dtype=wp.vec3, device=device)
+    seg_box = [wp.full(n_seg, wp.vec3(v), dtype=wp.vec3, device=device) for v in (3.0e38, -3.0e38, 3.0e38, -3.0e38)]
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
         return Tree(wp.zeros(3, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.vec2i, device=device),
-                    wp.zeros(1, dtype=wp.int32, device=device), empty, seg_blo, seg_bhi, 0, 0)
+                    wp.zeros(1, dtype=wp.int32, device=device), empty, seg_box[2], seg_box[3], 0, 0)
+    keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device)
+    costs = (float(c_trav), float(c_isect), max_leaf)
+    if method == "ploc" and n > 1:
+        tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device)
+        if depth <= STACK_SIZE // 2:
+            tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
+            return tree
+    tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
+    tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
+    return tree
+
+
+def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device):
+    """Segment bounds, 64-bit Morton keys, radix sort: (keys, order) of length 2n (sort scratch), seg shift."""
+    n = lower.shape[0]
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
-    wp.launch(bvh_build.reduce_segment_bounds, chunks, inputs=[lower, upper, seg, n],
-              outputs=[seg_clo, seg_chi, seg_blo, seg_bhi], device=device)
+    wp.launch(bvh_build.reduce_segment_bounds, chunks, inputs=[lower, upper, seg, n], outputs=seg_box, device=device)
     bits, seg_bits = _morton_bits(n_seg)
     keys = wp.empty(2 * n, dtype=wp.uint64, device=device)
     order = wp.empty(2 * n, dtype=wp.int32, device=device)
-    wp.launch(bvh_build.compute_morton_codes, n, inputs=[lower, upper, seg, seg_clo, seg_chi, bits],
-              outputs=[keys, order], device=device)
+    wp.launch(bvh_build.compute_morton_codes, n, inputs=[lower, upper, seg, seg_box[0], seg_box[1], bits],
+              outputs=[keys, order], device=device)  # fmt: skip
     wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
+    return keys, order, 3 * bits
+
+
+def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
+    """Karras hierarchy + atomic bottom-up bounds: depth <= 64 + log2(n) by construction."""
     m = max(n - 1, 1)
     seg_raw = wp.full(n_seg, EMPTY_RAW, dtype=wp.int32, device=device)
     node_child = wp.empty(m, dtype=wp.vec2i, device=device)
-    node_range = wp.empty(m, dtype=wp.vec2i, device=device)
+    node_range = wp.zeros(m, dtype=wp.vec2i, device=device)
     node_parent = wp.empty(m, dtype=wp.int32, device=device)
-    leaf_parent = wp.empty(n, dtype=wp.int32, device=device)
+    leaf_parent = wp.full(n, -1, dtype=wp.int32, device=device)
     bounds = wp.zeros(3 * m, dtype=wp.vec4, device=device)
     child = wp.zeros(m, dtype=wp.vec2i, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
-    if n == 1:
-        leaf_parent.fill_(-1)
-        node_collapse = wp.zeros(m, dtype=wp.int32, device=device)
-        node_range.fill_(wp.vec2i(0, 0))
-    else:
-        wp.launch(bvh_build.emit_hierarchy, n - 1, inputs=[keys, n, 3 * bits],
-                  outputs=[node_child, node_range, node_parent, leaf_parent, seg_raw], device=device)
+    node_collapse = wp.zeros(m, dtype=wp.int32, device=device)
+    if n > 1:
+        wp.launch(bvh_build.emit_hierarchy, n - 1, inputs=[keys, n, seg_shift],
+                  outputs=[node_child, node_range, node_parent, leaf_parent, seg_raw], device=device)  # fmt: skip
         counters = wp.zeros(m, dtype=wp.int32, device=device)
         node_lo = wp.empty(m, dtype=wp.vec3, device=device)
         node_hi = wp.empty(m, dtype=wp.vec3, device=device)
         node_cost = wp.empty(m, dtype=float, device=device)
-        node_collapse = wp.empty(m, dtype=wp.int32, device=device)
         wp.launch(bvh_refit.propagate_bounds, n,
-                  inputs=[order, lower, upper, leaf_parent, node_parent, node_child, node_range,
-                          float(c_trav), float(c_isect), max_leaf],
-                  outputs=[counters, node_lo, node_hi, node_cost, node_collapse], device=device)
+                  inputs=[order, lower, upper, leaf_parent, node_parent, node_child, node_range, *costs],
+                  outputs=[counters, node_lo, node_hi, node_cost, node_collapse], device=device)  # fmt: skip
         wp.launch(bvh_refit.write_nodes, n - 1,
                   inputs=[order, lower, upper, node_child, node_range, node_lo, node_hi, node_collapse],
-                  outputs=[bounds, child], device=device)
-    wp.launch(bvh_build.find_single_leaf_roots, n, inputs=[keys, n, 3 * bits], outputs=[seg_raw], device=device)
+                  outputs=[bounds, child], device=device)  # fmt: skip
+    wp.launch(bvh_build.find_single_leaf_roots, n, inputs=[keys, n, seg_shift], outputs=[seg_raw], device=device)
     wp.launch(bvh_refit.finalize_roots, n_seg, inputs=[seg_raw, node_range, node_collapse, EMPTY_RAW],
-              outputs=[roots], device=device)
-    return Tree(bounds, child, order, roots, seg_blo, seg_bhi, n, n - 1)
+              outputs=[roots], device=device)  # fmt: skip
+    return Tree(bounds, child, order, roots, None, None, n, n - 1)
+
+
+def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device):
+    """PLOC rounds (one small host read-back each), then top-down slot offsets and the layout."""
+    total = 2 * n - 1
+    node_lo = wp.empty(total, dtype=wp.vec3, device=device)
+    node_hi = wp.empty(total, dtype=wp.vec3, device=device)
+    node_cost = wp.empty(total, dtype=float, device=device)
+    node_count = wp.empty(total, dtype=wp.int32, device=device)
+    node_seg = wp.empty(total, dtype=wp.int32, device=device)
+    node_child = wp.empty(n - 1, dtype=wp.vec2i, device=device)
+    node_collapse = wp.empty(n - 1, dtype=wp.int32, device=device)
+    clusters = [wp.empty(n, dtype=wp.int32, device=device) for _ in range(2)]
+    nn, merge_flag, keep_flag, merge_scan, keep_scan = (wp.empty(n, dtype=wp.int32, device=device) for _ in range(5))
+    counts = wp.empty(2, dtype=wp.int32, device=device)
+    wp.launch(bvh_ploc.init_leaves, n, inputs=[order, lower, upper, seg, costs[1]],
+              outputs=[node_lo, node_hi, node_cost, node_count, node_seg, clusters[0]], device=device)  # fmt: skip
+    n_cur, created, rounds = n, 0, []
+    while True:
+        cur, nxt = clusters[len(rounds) % 2], clusters[(len(rounds) + 1) % 2]
+        wp.launch(bvh_ploc.find_nearest, n_cur, inputs=[cur, n_cur, radius, node_lo, node_hi, node_seg],
+                  outputs=[nn], device=device)  # fmt: skip
+        wp.launch(bvh_ploc.mark_merges, n_cur, inputs=[nn], outputs=[merge_flag, keep_flag], device=device)
+        wp.utils.array_scan(merge_flag[:n_cur], merge_scan[:n_cur], inclusive=False)
+        wp.utils.array_scan(keep_flag[:n_cur], keep_scan[:n_cur], inclusive=False)
+        wp.launch(bvh_ploc.merge_and_compact, n_cur,
+                  inputs=[cur, nn, merge_flag, merge_scan, keep_flag, keep_scan, n, n + created, *costs],
+                  outputs=[node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse, nxt],
+                  device=device)  # fmt: skip
+        wp.launch(bvh_ploc.count_round, 1, inputs=[n_cur, merge_flag, merge_scan, keep_flag, keep_scan],
+                  outputs=[counts], device=device)  # fmt: skip
+        n_next, merges = (int(v) for v in counts.numpy())
+        if merges == 0:
+            break
+        rounds.append((n + created, merges))
+        created += merges
+        n_cur = n_next
+    roots_list = clusters[len(rounds) % 2]
+    node_offset = wp.empty(total, dtype=wp.int32, device=device)
+    node_depth = wp.empty(total, dtype=wp.int32, device=device)
+    max_depth = wp.ones(1, dtype=wp.int32, device=device)
+    wp.launch(bvh_ploc.place_roots, 1, inputs=[roots_list, n_cur, node_count], outputs=[node_offset, node_depth],
+              device=device)  # fmt: skip
+    for first, count in reversed(rounds):
+        wp.launch(bvh_ploc.assign_offsets, count, inputs=[first, n, node_child, node_count],
+                  outputs=[node_offset, node_depth, max_depth], device=device)  # fmt: skip
+    m = max(created, 1)
+    bounds = wp.zeros(3 * m, dtype=wp.vec4, device=device)
+    child = wp.zeros(m, dtype=wp.vec2i, device=device)
+    if created:
+        wp.launch(bvh_ploc.write_layout, created,
+                  inputs=[n, node_child, node_lo, node_hi, node_count, node_offset, node_collapse],
+                  outputs=[bounds, child], device=device)  # fmt: skip
+    final_order = wp.empty(n, dtype=wp.int32, device=device)
+    roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
+    wp.launch(bvh_ploc.write_roots_and_order, n,
+              inputs=[roots_list, n_cur, n, order, node_count, node_offset, node_collapse, node_seg],
+              outputs=[final_order, roots], device=device)  # fmt: skip
+    depth = int(max_depth.numpy()[0])
+    return Tree(bounds, child, final_order, roots, None, None, n, created), depth
 
 
 def tree_to_numpy(tree):

@@ -20,6 +20,9 @@ wp.set_module_options({"enable_backward": False})
 
 REJECT_NONE = wp.constant(0)
 REJECT_WARMUP_MAX_Y = wp.constant(1)
+REJECT_OUTLIERS = wp.constant(2)
+OUTLIER_MAX_K = 16
+vec_k = wp.types.vector(length=OUTLIER_MAX_K, dtype=float)
 
 
 @wp.struct
@@ -47,6 +50,14 @@ class FilmDevice:
     reject_warmup: int  # contributions watched before the max-Y rule starts
     reject_count: wp.array(dtype=int)  # contributions seen so far (shared by a Film's device films)
     reject_max_y: wp.array(dtype=float)  # brightest Y seen during the warm-up
+    # outlierrejection_k > 0: rejected points (X', Y', ln(1 + Y)) per cell of 2w x 2w pixels
+    outlier_k: int
+    outlier_points: wp.array3d(dtype=wp.vec3)  # [cell row, cell col, slot]
+    outlier_count: wp.array2d(dtype=int)
+    outlier_inv_cell_w: float  # 1 / (2 w_x)
+    outlier_inv_cell_h: float
+    outlier_half_w: float  # w_x
+    outlier_half_h: float
 
 
 @wp.func
@@ -57,22 +68,65 @@ def _finite(v: float) -> int:
 
 
 @wp.func
-def film_accept(film: FilmDevice, xyz: wp.vec3, alpha: float, weight: float) -> int:
-    """1 if a contribution survives 0.8's checks (bad values, max-Y warm-up rule)."""
-    y = xyz[1]
-    if _finite(xyz[0]) == 0 or _finite(y) == 0 or _finite(xyz[2]) == 0:
+def _outlier(film: FilmDevice, x: float, y: float, lum: float) -> int:
+    """0.8's density test: 1 (reject, and remember the point) unless the k nearest
+    remembered points of this cell have a summed squared distance <= their number."""
+    fx = (x - 0.5 + film.outlier_half_w) * film.outlier_inv_cell_w
+    fy = (y - 0.5 + film.outlier_half_h) * film.outlier_inv_cell_h
+    q = wp.vec3(fx, fy, wp.log(1.0 + lum))
+    rows = film.outlier_count.shape[0]
+    cols = film.outlier_count.shape[1]
+    cap = film.outlier_points.shape[2]
+    oy = wp.clamp(int(wp.floor(fy)), 0, rows - 1)
+    ox = wp.clamp(int(wp.floor(fx)), 0, cols - 1)
+    n = wp.min(film.outlier_count[oy, ox], cap)
+    k = film.outlier_k
+    best = vec_k()  # the k smallest squared distances so far, ascending
+    found = int(0)
+    for s in range(n):
+        d = wp.length_sq(film.outlier_points[oy, ox, s] - q)
+        if found < k or d < best[found - 1]:
+            pos = wp.min(found, k - 1)
+            while pos > 0 and best[pos - 1] > d:
+                best[pos] = best[pos - 1]
+                pos -= 1
+            best[pos] = d
+            if found < k:
+                found += 1
+    total = float(0.0)
+    for i in range(found):
+        total += best[i]
+    if found >= 1 and total <= float(found):
+        return 0
+    for r in range(wp.max(oy - 1, 0), wp.min(oy + 1, rows - 1) + 1):
+        for c in range(wp.max(ox - 1, 0), wp.min(ox + 1, cols - 1) + 1):
+            slot = wp.atomic_add(film.outlier_count, r, c, 1)
+            if slot < cap:
+                film.outlier_points[r, c, slot] = q
+    return 1
+
+
+@wp.func
+def film_accept(film: FilmDevice, x: float, y: float, xyz: wp.vec3, alpha: float, weight: float) -> int:
+    """1 if a contribution survives 0.8's checks (bad values, then the max-Y warm-up
+    rule or, with outlierrejection_k > 0, the density test)."""
+    lum = xyz[1]
+    if _finite(xyz[0]) == 0 or _finite(lum) == 0 or _finite(xyz[2]) == 0:
         return 0
     if _finite(alpha) == 0 or _finite(weight) == 0:
         return 0
-    if y < 0.0 or alpha < 0.0 or weight < 0.0:
+    if lum < 0.0 or alpha < 0.0 or weight < 0.0:
         return 0
     if film.reject_mode == REJECT_WARMUP_MAX_Y:
         if film.reject_count[0] < film.reject_warmup:
             seen = wp.atomic_add(film.reject_count, 0, 1)
             if seen < film.reject_warmup:
-                wp.atomic_max(film.reject_max_y, 0, y)
+                wp.atomic_max(film.reject_max_y, 0, lum)
                 return 1
-        if y > film.reject_max_y[0]:
+        if lum > film.reject_max_y[0]:
+            return 0
+    elif film.reject_mode == REJECT_OUTLIERS:
+        if _outlier(film, x, y, lum) != 0:
             return 0
     return 1
 
@@ -90,7 +144,7 @@ def _floor_div(q: int, res: int) -> wp.vec2i:
 
 @wp.func
 def _deposit_filtered(film: FilmDevice, group: int, x: float, y: float, value: wp.vec4,
-                      weight: float, screen: int):
+                      weight: float, z: float, screen: int):
     res = film.filter_res
     qx = _floor_div(int(wp.floor(x * float(res) + 0.5)), res)  # (pixel, sub-pixel position)
     qy = _floor_div(int(wp.floor(y * float(res) + 0.5)), res)
@@ -116,19 +170,12 @@ def _deposit_filtered(film: FilmDevice, group: int, x: float, y: float, value: w
             if screen == 0:
                 wp.atomic_add(film.xyza, group, row, col, value * f)
                 wp.atomic_add(film.weight, group, row, col, f)
+                if z > 0.0 and film.use_zbuf != 0:  # unweighted mean over covering samples
+                    wp.atomic_add(film.zsum, row, col, z)
+                    wp.atomic_add(film.zcount, row, col, 1.0)
             else:
                 wp.atomic_add(film.screen_xyza, group, row, col, value * f)
                 wp.atomic_add(film.screen_weight, group, row, col, f)
-
-
-@wp.func
-def _depth(film: FilmDevice, x: float, y: float, z: float):
-    if film.use_zbuf != 0 and z > 0.0 and _finite(z) != 0:
-        row = int(wp.floor(y)) - film.y_start
-        col = int(wp.floor(x)) - film.x_start
-        if row >= 0 and row < film.height and col >= 0 and col < film.width:
-            wp.atomic_add(film.zsum, row, col, z)
-            wp.atomic_add(film.zcount, row, col, 1.0)
 
 
 @wp.func
@@ -142,10 +189,11 @@ def _value(film: FilmDevice, xyz: wp.vec3, alpha: float) -> wp.vec4:
 def film_add_sample_weighted(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
                              alpha: float, z: float, weight: float):
     """An eye-path contribution with sampler weight v (MLT/ERPT); raster coordinates."""
-    if film_accept(film, xyz, alpha, weight) == 0:
+    if film_accept(film, x, y, xyz, alpha, weight) == 0:
         return
-    _deposit_filtered(film, group, x, y, _value(film, xyz, alpha), weight, 0)
-    _depth(film, x, y, z)
+    if _finite(z) == 0:
+        z = 0.0
+    _deposit_filtered(film, group, x, y, _value(film, xyz, alpha), weight, z, 0)
 
 
 @wp.func
@@ -159,15 +207,15 @@ def film_add_sample(film: FilmDevice, group: int, x: float, y: float, xyz: wp.ve
 def film_splat_filtered(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
                         weight: float):
     """A light-path contribution into the per-screen buffer, filtered as 0.8 does."""
-    if film_accept(film, xyz, 1.0, weight) == 0:
+    if film_accept(film, x, y, xyz, 1.0, weight) == 0:
         return
-    _deposit_filtered(film, group, x, y, _value(film, xyz, 1.0), weight, 1)
+    _deposit_filtered(film, group, x, y, _value(film, xyz, 1.0), weight, 0.0, 1)
 
 
 @wp.func
 def film_splat(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3, weight: float):
     """An unfiltered light-path contribution: the one pixel containing (x, y)."""
-    if film_accept(film, xyz, 1.0, weight) == 0:
+    if film_accept(film, x, y, xyz, 1.0, weight) == 0:
         return
     row = int(wp.floor(y)) - film.y_start
     col = int(wp.floor(x)) - film.x_start

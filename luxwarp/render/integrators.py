@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .materials import param
+from .materials import param, registry_warned
 
 RR = {"efficiency": 0, "probability": 1, "none": 2}
 SUBSTITUTED_AS_PATH = ("bidirectional", "distributedpath", "exphotonmap", "igi", "sppm")
@@ -37,8 +37,9 @@ def integrator_settings(description, diagnostics) -> IntegratorSettings:
     kind = requested
     loc = getattr(ent, "loc", None)
     if kind in SUBSTITUTED_AS_PATH:
-        diagnostics.warn_once(("integrator-path", kind), loc,
-                              f'surface integrator "{kind}" is not supported yet; rendering with "path"')
+        if not registry_warned(ent):
+            diagnostics.warn_once(("integrator-path", kind), loc,
+                                  f'surface integrator "{kind}" is not supported yet; rendering with "path"')
         kind = "path"
     elif kind not in ("path", "directlighting"):
         diagnostics.warning(loc, f'unknown surface integrator "{kind}"; rendering with "path"')
@@ -62,7 +63,9 @@ def integrator_settings(description, diagnostics) -> IntegratorSettings:
                               f'light strategy "{s.lightstrategy}" is not supported yet; using "auto"')
         s.lightstrategy = "auto"
     vol = description.volume_integrator
-    if (vol is not None and vol.type != "emission") or description.volumes or description.named_volumes:
+    if registry_warned(vol):
+        pass  # the registry already said media are ignored
+    elif (vol is not None and vol.type != "emission") or description.volumes or description.named_volumes:
         diagnostics.warn_once(("volume-integrator",), getattr(vol, "loc", None),
                               "volume integrators and media are not supported yet; ignored")
     return s

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .materials import param, texture_constant
+from .materials import param, registry_warned, texture_constant
 
 POINT, SPOT, DISTANT, AREA, INFINITE = range(5)
 STRATEGY_ALL, STRATEGY_ONE = 0, 1
@@ -34,15 +34,22 @@ def light_spd_row(entity, spd_table, diagnostics, name="L"):
             return spd_table.add_blackbody(float(param(tex, "temperature", 6500.0)))
         value = texture_constant(tex, diagnostics)
         if value is None:
-            diagnostics.warn_once(("light-texture", tex.type), tex.loc,
-                                  f'texture type "{tex.type}" as a light colour is not supported '
-                                  "yet; using white")
+            _warn(diagnostics, tex, ("light-texture", tex.type),
+                  f'texture type "{tex.type}" as a light colour is not supported yet; using white')
             value = np.ones(3)
         return spd_table.add_rgb(value, illuminant=True)
     rgb = param(entity, name, None)
     if rgb is None or isinstance(rgb, str):
         rgb = np.ones(3)
     return spd_table.add_rgb(np.broadcast_to(np.asarray(rgb, np.float64), (3,)), illuminant=True)
+
+
+def _warn(diagnostics, entity, key, message, param_level=False):
+    """One warning per key, unless the registry already reported it at load time
+    (a substituted type, or any parameter of a registered type)."""
+    if registry_warned(entity) or (param_level and getattr(entity, "spec", None) is not None):
+        return
+    diagnostics.warn_once(key, entity.loc, message)
 
 
 def _point(m, p):
@@ -84,12 +91,12 @@ class LightBuilder:
         if t in ("sky", "sun", "sunsky"):
             return self._add_sun_sky(light, m, gain)
         if t == "goniometric" or (t == "point" and (param(light, "mapname", "") or param(light, "iesname", ""))):
-            d.warn_once(("light-standin", t + "-map"), light.loc,
-                        f'light "{t}" with a map/IES profile is rendered as an isotropic point light')
+            _warn(d, light, ("light-standin", t + "-map"),
+                  f'light "{t}" with a map/IES profile is rendered as an isotropic point light',
+                  param_level=(t == "point"))
             t = "point"
         if t == "projection":
-            d.warn_once(("light-standin", t), light.loc,
-                        'light "projection" is not supported yet; rendered as a spot light')
+            _warn(d, light, ("light-standin", t), 'light "projection" is not supported yet; rendered as a spot light')
             half = 0.5 * float(param(light, "fov", 45.0))
             pos = _point(m, (0, 0, 0))
             return self._add(SPOT, light, light_spd_row(light, self.spd, d), gain, light.light_group,
@@ -116,18 +123,17 @@ class LightBuilder:
                              axis=_unit(_vector(m, p0 - p1)), cone=(cos_max, 0.0))
         if t in ("infinite", "infinitesample"):
             if param(light, "mapname", ""):
-                d.warn_once(("light-standin", "infinite-map"), light.loc,
-                            f'light "{t}" with "mapname" is not supported yet; using its constant '
-                            "colour L only")
+                _warn(d, light, ("light-standin", "infinite-map"),
+                      f'light "{t}" with "mapname" is not supported yet; using its constant colour L only',
+                      param_level=True)
             return self._add(INFINITE, light, spd, gain, light.light_group)
-        d.warn_once(("light-skip", t), light.loc, f'light type "{t}" is not supported; skipped')
+        _warn(d, light, ("light-skip", t), f'light type "{t}" is not supported; skipped')
         return None
 
     def _add_sun_sky(self, light, m, gain):
         d, t = self.diagnostics, light.type
-        d.warn_once(("light-standin", t), light.loc,
-                    f'light "{t}" is not supported yet; rendered as '
-                    + {"sun": "a distant light", "sky": "a constant infinite light",
+        _warn(d, light, ("light-standin", t), f'light "{t}" is not supported yet; rendered as '
+              + {"sun": "a distant light", "sky": "a constant infinite light",
                        "sunsky": "a distant light plus a constant infinite light"}[t])
         if t in ("sun", "sunsky"):
             sundir = np.asarray(param(light, "sundir", np.array([0.0, 0.0, -1.0 if t == "sun" else 1.0])))
@@ -170,8 +176,8 @@ class LightBuilder:
             gain *= k
         for mapped in ("mapname", "iesname"):
             if param(al, mapped, ""):
-                self.diagnostics.warn_once(("area-map", mapped), al.loc,
-                                           f'area light "{mapped}" is not supported yet; ignored')
+                _warn(self.diagnostics, al, ("area-map", mapped),
+                      f'area light "{mapped}" is not supported yet; ignored', param_level=True)
         return self._add(AREA, al, spd, gain, al.light_group, prim_start=start,
                          prim_count=len(areas), area=area)
 

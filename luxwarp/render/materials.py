@@ -47,6 +47,13 @@ def param(entity, name, default=None):
     return default
 
 
+def registry_warned(entity) -> bool:
+    """True when the registry already warned about this entity's type at load time
+    (substituted / unsupported types), so builders do not warn twice."""
+    spec = getattr(entity, "spec", None)
+    return spec is not None and getattr(spec, "status", "supported") != "supported"
+
+
 def _texture_of(entity, name):
     tex = getattr(entity, "textures", {}).get(name)
     return tex if tex is not None and hasattr(tex, "tex_class") else None
@@ -101,7 +108,7 @@ def color_value(entity, name, default, diagnostics=None, what="material"):
         v = texture_constant(tex, diagnostics)
         if v is not None:
             return v
-        if diagnostics is not None:
+        if diagnostics is not None and not registry_warned(tex):
             diagnostics.warn_once(("texture-grey", tex.type), tex.loc,
                                   f'texture type "{tex.type}" is not supported yet; '
                                   f"using a neutral grey ({NEUTRAL_GREY}) in {what} slots")
@@ -146,9 +153,10 @@ class MaterialBuilder:
             rgb = color_value(m, "Kd", DEFAULT_KD, self.diagnostics)
             return self._add(self.MATTE, rgb, float_value(m, "sigma", 0.0, self.diagnostics))
         rgb = self.standin_color(m)
-        self.diagnostics.warn_once(("material-matte", m.type), m.loc,
-                                   f'material "{m.type}" is not supported yet; rendered as matte '
-                                   "from its Kd-like colour")
+        if not registry_warned(m):
+            self.diagnostics.warn_once(("material-matte", m.type), m.loc,
+                                       f'material "{m.type}" is not supported yet; rendered as '
+                                       "matte from its Kd-like colour")
         return self._add(self.MATTE, rgb, 0.0)
 
     def standin_color(self, m, depth=0):
