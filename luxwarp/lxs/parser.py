@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from .errors import Diagnostics, FileLoc, did_you_mean
+from .errors import Diagnostic, Diagnostics, FileLoc, did_you_mean
 from .params import Param, ParamSet, TYPE_WORDS, NUMERIC_TYPES
 from .tokens import ARRAY, EOF, IDENT, LBRACKET, NUMBER, RBRACKET, STRING, Token, decode, tokenize
 
@@ -108,9 +108,33 @@ class Lexer:
         try:
             data = read_source(path)
         except OSError as exc:
-            reason = exc.strerror or str(exc)
-            self.diagnostics.error(name_tok.loc, f'cannot open included file "{name}" ({path}): {reason}')
+            if "\\" in name and not os.path.isabs(name):  # a Windows export: try "/" separators
+                alt = os.path.join(self.base_dir, name.replace("\\", "/"))
+                if os.path.isfile(alt):
+                    return self._open(alt, name, name_tok)
+            self._missing(name, path, name_tok, exc)
             return
+        self._open_data(data, path, key, name, name_tok)
+
+    def _open(self, path, name, name_tok):
+        try:
+            data = read_source(path)
+        except OSError as exc:
+            self._missing(name, path, name_tok, exc)
+            return
+        self._open_data(data, path, os.path.realpath(path), name, name_tok)
+
+    def _missing(self, name, path, name_tok, exc):
+        reason = exc.strerror or str(exc)
+        hint = ""
+        including = self.stack[-1][1]
+        beside = os.path.join(os.path.dirname(including), name) if not including.startswith("<") else None
+        if beside and not os.path.isabs(name) and os.path.isfile(beside):
+            hint = (" (it exists next to the including file, but LuxRender 0.8 resolves every Include "
+                    "against the main scene's folder)")
+        self.diagnostics.error(name_tok.loc, f'cannot open included file "{name}" ({path}): {reason}{hint}')
+
+    def _open_data(self, data, path, key, name, name_tok):
         self.files.append(path)
         # locations name the file as the user would open it: relative to the main file's folder
         shown = name if os.path.isabs(name) else os.path.normpath(os.path.join(self.main_dir, name))
@@ -136,7 +160,11 @@ class Parser:
 
     # -- statements -----------------------------------------------------------
     def parse(self) -> None:
-        while self.tok.kind is not EOF and not self.diagnostics.too_many():
+        while self.tok.kind is not EOF:
+            if self.diagnostics.too_many():
+                self.diagnostics.items.append(Diagnostic("note", self.tok.loc, "too many errors; "
+                                                         "the rest of the scene is not read"))
+                return
             tok = self.advance()
             try:
                 self.statement(tok)
@@ -153,8 +181,9 @@ class Parser:
         self.handlers[tok.value](tok.loc, *args)
 
     def recover(self) -> None:
-        """Skip to the next statement keyword."""
-        while self.tok.kind is not EOF and not (self.tok.kind is IDENT and self.tok.value in STATEMENTS):
+        """Skip to the next statement: a keyword, or a capitalised word (a misspelt
+        statement gets its own error rather than vanishing into this one)."""
+        while self.tok.kind is not EOF and not (self.tok.kind is IDENT and self.tok.value[0].isupper()):
             self.advance()
 
     def argument(self, code: str, stmt: Token):

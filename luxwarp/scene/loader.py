@@ -58,9 +58,10 @@ def _load(data: bytes, path: str, base_dir: str, diagnostics: Diagnostics) -> li
     builder = Builder(path, diagnostics)
     parser = Parser(lexer, builder, diagnostics)
     parser.parse()
+    if diagnostics.too_many():  # parsing stopped early: block-structure errors would be noise
+        diagnostics.raise_if_errors()
     worlds = builder.finish(parser.tok.loc)
-    if not diagnostics.too_many():
-        for desc in worlds:
-            validate_description(desc, diagnostics)
+    for desc in worlds:
+        validate_description(desc, diagnostics)
     diagnostics.raise_if_errors()
     return worlds

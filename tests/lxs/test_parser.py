@@ -184,3 +184,29 @@ def test_numbers_match_between_fast_and_exact_paths():
     calls, _ = parse('Shape "x" "float a" [1 2.5 -3e-2] "float b" [1 2.5 -3e-2 # c\n]')
     params = calls[0][2][1]
     assert np.array_equal(params.find_floats("a"), params.find_floats("b"))
+
+
+def test_include_next_to_the_including_file_gets_a_hint(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "a.lxs").write_text('Include "b.lxs"')
+    (tmp_path / "sub" / "b.lxs").write_text("Identity")
+    _, d = parse('Include "sub/a.lxs"', path=str(tmp_path / "main.lxs"), base_dir=str(tmp_path))
+    (err,) = d.errors
+    assert 'cannot open included file "b.lxs"' in err.message
+    assert "resolves every Include against the main scene's folder" in err.message
+
+
+def test_include_with_windows_separators(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "a.lxs").write_text("Identity")
+    calls, d = parse('Include "sub\\a.lxs"', path=str(tmp_path / "main.lxs"), base_dir=str(tmp_path))
+    assert not d.items and [c[0] for c in calls] == ["Identity"]
+
+
+def test_each_misspelt_statement_is_reported_and_errors_are_capped():
+    _, d = parse('Atributebegin\nShape "sphere"\nAtributeEnd "x" 1 [2]\nShape "y"')
+    assert [str(e) for e in d.errors] == ['main.lxs:1:1: error: unknown statement "Atributebegin" (did you mean "AttributeBegin"?)',
+                                          'main.lxs:3:1: error: unknown statement "AtributeEnd" '
+                                          '(did you mean "AttributeEnd"?)']
+    _, d = parse("Foo\n" * 500)
+    assert len(d.errors) == 100 and d.items[-1].severity == "note"
