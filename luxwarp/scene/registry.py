@@ -90,6 +90,15 @@ def _specialise(generic: TypeSpec, tex_class: str) -> TypeSpec:
     return spec
 
 
+def defaults(category: str, type_name: str, tex_class: str | None = None) -> dict:
+    """{parameter name: LuxRender 0.8 default} of a type (None where computed; see the note)."""
+    spec = lookup_texture(type_name, tex_class) if category == "texture" and tex_class else \
+        lookup(category, type_name)
+    if spec is None:
+        raise KeyError(f"{category} {type_name}")
+    return {key: p.default for key, p in spec.params.items()}
+
+
 def types_of(category: str) -> list[str]:
     return sorted(name for (cat, name) in _TABLE if cat == category)
 
@@ -140,7 +149,7 @@ def spec_for(entity) -> TypeSpec | None:
     return lookup(entity.kind, entity.type)
 
 
-__all__ = ["CATEGORIES", "SUPPORTED", "SUBSTITUTED", "lookup", "lookup_texture", "types_of",
+__all__ = ["CATEGORIES", "SUPPORTED", "SUBSTITUTED", "lookup", "lookup_texture", "types_of", "defaults",
            "validate", "describe", "all_specs", "unknown_type_message", "spec_for"]
 
 _build()

@@ -345,6 +345,14 @@ def test_texture_specs_take_the_declared_class():
     assert marble["scale"].type == "float" and marble["scale:vector"].type == "vector"
 
 
+def test_defaults_table():
+    d = registry.defaults("filter", "mitchell")
+    assert d == {"xwidth": 2.0, "ywidth": 2.0, "B": 1.0 / 3.0, "C": 1.0 / 3.0, "supersample": False}
+    assert np.allclose(registry.defaults("texture", "scale", "color")["tex1"], 1.0)
+    with pytest.raises(KeyError):
+        registry.defaults("filter", "nope")
+
+
 def test_classes_of_textures():
     cls = {n: registry.lookup("texture", n).texture_classes for n in registry.types_of("texture")}
     assert cls["checkerboard"] == ("float",) and cls["dots"] == ("float",)  # wiki: color/float
