@@ -262,7 +262,7 @@ def _param_line(ps: ParamSpec) -> str:
     elif ps.lux_1x:
         extra.append("not in 0.8")
     if ps.status != SUPPORTED:
-        extra.append(ps.status)
+        extra.append(ps.status.replace("_", " "))
     if ps.note and ps.default is None:
         extra.append(ps.note)
     return text + (f"  ({'; '.join(extra)})" if extra else "")
