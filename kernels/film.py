@@ -8,10 +8,12 @@ over the whole footprint, positions quantised to 1/res pixel, fact sheet §4.3).
 film_splat / film_splat_filtered: the per-screen buffer (light tracing, MLT),
 read out as sum * pixels / samples. Rejection on the device: non-finite
 (any of X, Y, Z; 0.8 checks Y only) or negative Y/alpha/weight, and the
-max-luminance warm-up rule (§4.5), whose state is shared by all device films of
-one Film on a device (Warp's CPU atomics are plain adds, so concurrent CPU
-threads may lose the odd count or max update); the outlierrejection_k density
-test is not done (the host warns).
+max-luminance warm-up rule (§4.5) or, with outlierrejection_k > 0, the density
+test (rejected points kept per cell in a fixed number of slots: once a cell's
+slots are full, later rejected points are not remembered). That state is shared
+by all device films of one Film on a device (Warp's CPU atomics are plain adds,
+so concurrent CPU threads may lose the odd update). Depth: the unweighted mean
+z of the samples whose footprint covers a pixel.
 """
 
 import warp as wp
@@ -31,7 +33,7 @@ class FilmDevice:
     weight: wp.array3d(dtype=float)  # per-pixel buffer: sum f*v
     screen_xyza: wp.array3d(dtype=wp.vec4)  # per-screen buffer (splats)
     screen_weight: wp.array3d(dtype=float)
-    zsum: wp.array2d(dtype=float)  # depth sum / count of the sample's own pixel
+    zsum: wp.array2d(dtype=float)  # depth sum / count over the samples covering a pixel
     zcount: wp.array2d(dtype=float)
     samples: wp.array(dtype=wp.int64)  # per group, from film_count_samples
     filter_weights: wp.array2d(dtype=float)  # f(|dy|/res, |dx|/res)
@@ -85,14 +87,19 @@ def _outlier(film: FilmDevice, x: float, y: float, lum: float) -> int:
     found = int(0)
     for s in range(n):
         d = wp.length_sq(film.outlier_points[oy, ox, s] - q)
-        if found < k or d < best[found - 1]:
+        take = int(0)
+        if found < k:
+            take = 1
+        elif d < best[k - 1]:
+            take = 1
+        if take == 1:  # insertion into the ascending list, dropping the largest when full
             pos = wp.min(found, k - 1)
-            while pos > 0 and best[pos - 1] > d:
+            while pos > 0 and best[wp.max(pos - 1, 0)] > d:
                 best[pos] = best[pos - 1]
-                pos -= 1
+                pos = pos - 1
             best[pos] = d
             if found < k:
-                found += 1
+                found = found + 1
     total = float(0.0)
     for i in range(found):
         total += best[i]

@@ -8,12 +8,33 @@ from __future__ import annotations
 import numpy as np
 
 
+OUTLIER_POINT_BUDGET = 2_000_000  # remembered rejected points per film and device (24 MB)
+
+
+def outlier_grid(film):
+    """(rows, cols, slots) of the outlier-rejection store: cells of 2w x 2w pixels
+    over the sample extent, slots per cell within OUTLIER_POINT_BUDGET."""
+    k = film.outlier_k()
+    if k == 0:
+        return 1, 1, 1
+    wx, wy = film.filter_table.wx, film.filter_table.wy
+    _, x1, _, y1 = film.sample_extent
+    cols = int(np.floor((x1 - 0.5 + wx) / (2 * wx))) + 1
+    rows = int(np.floor((y1 - 0.5 + wy) / (2 * wy))) + 1
+    slots = int(min(64, max(2 * k, 4, OUTLIER_POINT_BUDGET // (rows * cols))))
+    return rows, cols, slots
+
+
 def _shared_reject_state(film, device, wp):
-    """Warm-up state shared by every device film of `film` on one device, so that
-    threads together see reject_warmup x samplesPerPass contributions as 0.8 does."""
+    """Rejection state shared by every device film of `film` on one device, so that
+    threads together see one warm-up (reject_warmup x samplesPerPass contributions)
+    and one store of rejected outliers, as 0.8's single film does."""
     state = film._reject_state.get(str(device))
     if state is None:
-        state = (wp.zeros(1, dtype=wp.int32, device=device), wp.zeros(1, dtype=wp.float32, device=device))
+        rows, cols, slots = outlier_grid(film)
+        state = (wp.zeros(1, dtype=wp.int32, device=device), wp.zeros(1, dtype=wp.float32, device=device),
+                 wp.zeros((rows, cols, slots), dtype=wp.vec3, device=device),
+                 wp.zeros((rows, cols), dtype=wp.int32, device=device))
         film._reject_state[str(device)] = state
     return state
 
@@ -21,7 +42,7 @@ def _shared_reject_state(film, device, wp):
 def make_device_film(film, device="cpu"):
     import warp as wp
 
-    from luxwarp.kernels.film import REJECT_NONE, REJECT_WARMUP_MAX_Y, FilmDevice
+    from luxwarp.kernels.film import REJECT_NONE, REJECT_OUTLIERS, REJECT_WARMUP_MAX_Y, FilmDevice
 
     g, h, w = len(film.groups), film.height, film.width
     zh, zw = (h, w) if film.use_zbuf else (1, 1)
@@ -43,9 +64,13 @@ def make_device_film(film, device="cpu"):
     d.use_zbuf = 1 if film.use_zbuf else 0
     d.premultiply_alpha = 1 if film.settings.premultiplyalpha else 0
     warmup = film.reject_warmup_contributions()
-    d.reject_mode = REJECT_WARMUP_MAX_Y if warmup > 0 else REJECT_NONE
+    k = film.outlier_k()
+    d.reject_mode = REJECT_OUTLIERS if k > 0 else (REJECT_WARMUP_MAX_Y if warmup > 0 else REJECT_NONE)
     d.reject_warmup = warmup
-    d.reject_count, d.reject_max_y = _shared_reject_state(film, device, wp)
+    d.reject_count, d.reject_max_y, d.outlier_points, d.outlier_count = _shared_reject_state(film, device, wp)
+    d.outlier_k = k
+    d.outlier_half_w, d.outlier_half_h = float(table.wx), float(table.wy)
+    d.outlier_inv_cell_w, d.outlier_inv_cell_h = 1.0 / (2.0 * table.wx), 1.0 / (2.0 * table.wy)
     return d
 
 

@@ -18,6 +18,8 @@ import numpy as np
 from . import filters as _filters
 from .settings import FilmSettings
 
+OUTLIER_MAX_K = 16  # = kernels/film.py OUTLIER_MAX_K (the device keeps k distances in a vector)
+
 
 class Film:
     def __init__(self, settings: FilmSettings, output_base: str, light_groups=None, base_dir=".",
@@ -58,9 +60,9 @@ class Film:
         self.clear()
         self._crf = None
         self._crf_name = None
-        if settings.outlierrejection_k > 0 and not settings.debug:
-            self._warn("outlierrejection_k: the k-nearest-neighbour outlier test is not implemented "
-                       "in luxwarp; no sample rejection is done")
+        if settings.outlierrejection_k > OUTLIER_MAX_K and not settings.debug:
+            self._warn(f"outlierrejection_k {settings.outlierrejection_k}: luxwarp uses at most "
+                       f"{OUTLIER_MAX_K} neighbours")
         if settings.premultiplyalpha:
             self._warn("premultiplyalpha forces an alpha channel on the PNG/TGA/EXR outputs")
 
@@ -151,6 +153,11 @@ class Film:
         if s.debug or s.outlierrejection_k > 0 or s.reject_warmup <= 0:
             return 0
         return int(min(s.reject_warmup * self.samples_per_pass, 2**31 - 1))
+
+    def outlier_k(self) -> int:
+        """Neighbours of the outlier density test (0: off; debug turns it off)."""
+        s = self.settings
+        return 0 if s.debug or s.outlierrejection_k <= 0 else int(min(s.outlierrejection_k, OUTLIER_MAX_K))
 
     def device_film(self, device="cpu"):
         """A new FilmDevice on `device` (one per CPU launch thread); merged by
