@@ -251,7 +251,7 @@ def _type_line(spec: TypeSpec) -> str:
 
 
 def _param_line(ps: ParamSpec) -> str:
-    text = f"{ps.type_label():<20} {ps.name + ('N' if ps.numbered else ''):<28} {_fmt(ps.default, ps)}"
+    text = f"{ps.type_label():<20} {ps.name + ('N' if ps.numbered else ''):<32} {_fmt(ps.default, ps)}"
     extra = []
     if ps.aliases:
         extra.append("alias " + ", ".join(ps.aliases))
