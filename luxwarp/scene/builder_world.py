@@ -109,6 +109,7 @@ class WorldStatements:
         self.world = None
         self.ctm = np.eye(4)
         self.named_coords = {}
+        self.gs.current_lights = []  # lights belong to the finished world
 
     # -- shapes -------------------------------------------------------------------------
     def _shape(self, loc, type_name, params, statement):

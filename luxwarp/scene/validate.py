@@ -25,12 +25,37 @@ def resolve_asset(base_dir: str, name: str) -> str | None:
     return bare if os.path.isfile(bare) else None
 
 
+# (category, parameter) of the string parameters that name an input file
+ASSET_PARAMS = {("texture", "filename"), ("light", "mapname"), ("light", "iesname"),
+                ("arealight", "iesname")}
+
+
 def validate_description(desc, diagnostics) -> None:
     for shape in _all_shapes(desc):
         check = _SHAPE_CHECKS.get(shape.type)
         if check is not None:
             check(shape, desc, diagnostics)
     _check_film(desc.film, diagnostics)
+    for entity in _asset_users(desc):
+        _check_assets(entity, desc.base_dir, diagnostics)
+
+
+def _asset_users(desc):
+    yield from desc.textures
+    yield from desc.lights
+    seen = set()
+    for shape in desc.shapes:
+        if shape.area_light is not None and id(shape.area_light.params) not in seen:
+            seen.add(id(shape.area_light.params))
+            yield shape.area_light
+
+
+def _check_assets(entity, base_dir, diagnostics) -> None:
+    for p in entity.params:
+        if p.type == "string" and (entity.kind, p.name) in ASSET_PARAMS and p.values and p.values[0]:
+            if resolve_asset(base_dir, p.values[0]) is None:
+                diagnostics.error(p.loc, f'{entity.kind} "{entity.type}": file "{p.values[0]}" not found '
+                                         f"(looked in {os.path.join(base_dir, p.values[0])})")
 
 
 def _all_shapes(desc):

@@ -266,3 +266,25 @@ def test_corrupt_ply_is_an_error(tmp_path):
     with pytest.raises(SceneError):
         load_all(main, d)
     assert 'cannot use "bad.ply"' in d.errors[0].message
+
+
+def test_missing_image_map_is_an_error(tmp_path):
+    (tmp_path / "here.png").write_bytes(b"")
+    main = tmp_path / "m.lxs"
+    main.write_text('WorldBegin\nTexture "a" "color" "imagemap" "string filename" ["here.png"]\n'
+                    'Texture "b" "color" "imagemap" "string filename" ["maps/gone.png"]\nWorldEnd\n')
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_all(main, d)
+    (err,) = d.errors
+    assert err.loc.line == 3 and 'file "maps/gone.png" not found' in err.message
+
+
+def test_portals_do_not_leak_into_the_next_world():
+    d = Diagnostics()
+    from luxwarp.scene.loader import load_string_all
+
+    worlds = load_string_all('WorldBegin\nLightSource "infinite"\nWorldEnd\nWorldBegin\nPortalShape "disk"\n'
+                             'WorldEnd', diagnostics=d)
+    assert worlds[0].lights[0].portals == [] and worlds[1].portals == []
+    assert "portal with no current LightSource" in d.warnings[-1].message
