@@ -47,6 +47,11 @@ def read_ply(path) -> PlyData:
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise _fail(path, "PLY file not found")
+    from .ply_fast import read_fast
+
+    fast = read_fast(path)  # NumPy for the common layouts; None -> plyfile (and its messages)
+    if fast is not None:
+        return _convert(path, fast)
     try:
         with open(path, "rb") as f:
             ply = plyfile.PlyData.read(f, mmap=False)  # into memory: the file closes here
@@ -57,25 +62,18 @@ def read_ply(path) -> PlyData:
         if "early end" in msg.lower() or "unexpected end" in msg.lower() or isinstance(e, EOFError):
             msg = f"truncated PLY file ({msg})"
         raise _fail(path, f"cannot read PLY: {msg}") from None
-    return _convert(path, ply)
-
-
-def _element(ply, name):
-    for el in ply.elements:
-        if el.name == name:
-            return el
-    return None
+    return _convert(path, {el.name: {p.name: el.data[p.name] for p in el.properties} for el in ply.elements})
 
 
 def _columns(el, names):
-    props = {p.name for p in el.properties}
-    if not all(n in props for n in names):
+    if not all(n in el for n in names):
         return None
-    return np.stack([np.asarray(el.data[n], dtype=np.float64) for n in names], axis=1)
+    return np.stack([np.asarray(el[n], dtype=np.float64) for n in names], axis=1)
 
 
-def _convert(path, ply) -> PlyData:
-    vert = _element(ply, "vertex")
+def _convert(path, elements) -> PlyData:
+    """{element: {property: values}} -> PlyData, with LuxRender's rules."""
+    vert = elements.get("vertex")
     if vert is None:
         raise _fail(path, 'PLY file has no "vertex" element')
     positions = _columns(vert, ("x", "y", "z"))
@@ -91,34 +89,39 @@ def _convert(path, ply) -> PlyData:
         if uvs is not None:
             break
 
-    face = _element(ply, "face")
+    face = elements.get("face")
     if face is None:
         raise _fail(path, 'PLY file has no "face" element')
-    props = {p.name for p in face.properties}
-    list_name = next((nm for nm in _FACE_LISTS if nm in props), None)
+    list_name = next((nm for nm in _FACE_LISTS if nm in face), None)
     if list_name is None:
         raise _fail(path, 'PLY face element lacks the "vertex_indices" list property')
-    tris, quads, skipped = _split_faces(face.data[list_name])
+    tris, quads, skipped = _split_faces(face[list_name])
     if len(tris) and (tris.min() < 0 or tris.max() >= n):
         bad = int(tris.max()) if tris.max() >= n else int(tris.min())
         raise _fail(path, f"PLY face index {bad} out of range (file has {n} vertices)")
     return PlyData(positions, tris, normals, uvs, skipped_faces=skipped, quads=quads)
 
 
-def _split_faces(lists):
-    """Object array of index lists -> (M,3) int32 triangles, quad count, skipped count."""
+def _face_groups(lists):
+    """Face index lists -> (lengths (M,), {3: (n3, 3), 4: (n4, 4)} int64 arrays)."""
+    if isinstance(lists, tuple):  # (padded (M, kmax), lengths) from the NumPy fast path
+        padded, counts = lists
+        return counts, {k: padded[counts == k, :k] for k in (3, 4) if np.any(counts == k)}
     arr = np.asarray(lists)
     if arr.dtype != object and arr.ndim == 2:  # every face the same length
-        groups = {arr.shape[1]: arr}
-        counts = np.full(len(arr), arr.shape[1])
-    else:
-        counts = np.fromiter((len(f) for f in lists), dtype=np.int64, count=len(lists))
-        groups = {}
-        for k in (3, 4):
-            sel = np.nonzero(counts == k)[0]
-            if len(sel):
-                groups[k] = np.stack([np.asarray(lists[i], dtype=np.int64) for i in sel]) if len(sel) < 64 \
-                    else np.array(lists[sel].tolist(), dtype=np.int64)
+        return np.full(len(arr), arr.shape[1]), {arr.shape[1]: arr}
+    counts = np.fromiter((len(f) for f in lists), dtype=np.int64, count=len(lists))
+    groups = {}
+    for k in (3, 4):
+        sel = np.nonzero(counts == k)[0]
+        if len(sel):
+            groups[k] = np.array([np.asarray(lists[i], dtype=np.int64) for i in sel]).reshape(-1, k)
+    return counts, groups
+
+
+def _split_faces(lists):
+    """Face index lists -> (M,3) int32 triangles, quad count, skipped count."""
+    counts, groups = _face_groups(lists)
     out = []
     order = []  # keep the file's face order: triangles of face i before those of face i+1
     if 3 in groups:

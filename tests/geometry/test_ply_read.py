@@ -94,3 +94,48 @@ def test_garbage_and_out_of_range(tmp_path):
         read_ply(write_ply(tmp_path / "r.ply", faces=[[0, 1, 9]]))
     with pytest.raises(PlyError, match="out of range"):
         read_ply(write_ply(tmp_path / "n.ply", text=False, faces=[[0, -1, 2]]))
+
+
+@pytest.mark.parametrize("text,bo", [(True, "="), (False, "<"), (False, ">")])
+def test_fast_path_agrees_with_plyfile(tmp_path, text, bo, monkeypatch):
+    import luxwarp.geometry.ply_fast as fast
+
+    rng = np.random.default_rng(5)
+    mixed = [[int(i) for i in rng.integers(0, 5, int(rng.integers(2, 6)))] for _ in range(80)]
+    for faces in ([[int(i) for i in rng.integers(0, 5, 3)] for _ in range(50)],
+                  [[int(i) for i in rng.integers(0, 5, 4)] for _ in range(50)], mixed):
+        path = write_ply(tmp_path / "u.ply", text, bo, faces=faces)
+        assert fast.read_fast(str(path)) is not None  # these layouts take the NumPy path
+        a = read_ply(path)
+        monkeypatch.setattr(fast, "read_fast", lambda p: None)
+        b = read_ply(path)
+        monkeypatch.undo()
+        for x, y in ((a.positions, b.positions), (a.faces, b.faces), (a.normals, b.normals), (a.uvs, b.uvs)):
+            np.testing.assert_array_equal(x, y)
+        assert a.quads == b.quads and a.skipped_faces == b.skipped_faces
+
+
+def test_fast_path_declines_odd_files(tmp_path):
+    from luxwarp.geometry.ply_fast import read_fast
+
+    # two list properties per face: left to plyfile
+    v = np.array([(0, 0, 0), (1, 0, 0), (0, 1, 0)], dtype=[("x", "f4"), ("y", "f4"), ("z", "f4")])
+    f = np.empty(1, dtype=[("vertex_indices", object), ("texcoord", object)])
+    f["vertex_indices"] = [np.array([0, 1, 2], "i4")]
+    f["texcoord"] = [np.zeros(6, "f4")]
+    two = tmp_path / "two.ply"
+    plyfile.PlyData([plyfile.PlyElement.describe(v, "vertex"), plyfile.PlyElement.describe(f, "face")],
+                    text=False).write(str(two))
+    assert read_fast(str(two)) is None
+    assert read_ply(two).faces.tolist() == [[0, 1, 2]]
+    data = write_ply(tmp_path / "t.ply", text=False, faces=[[0, 1, 2]] * 10).read_bytes()
+    cut = tmp_path / "cut.ply"
+    cut.write_bytes(data[:-5])
+    assert read_fast(str(cut)) is None
+    with pytest.raises(PlyError, match="cut.ply"):
+        read_ply(cut)
+    data = write_ply(tmp_path / "a.ply", text=True, faces=[[0, 1, 2]] * 10).read_bytes()
+    cut.write_bytes(data[: data.rindex(b"3 0 1 2")])
+    assert read_fast(str(cut)) is None
+    with pytest.raises(PlyError):
+        read_ply(cut)
