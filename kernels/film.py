@@ -256,9 +256,11 @@ def add_samples_at(film: FilmDevice, group: int, xs: wp.array(dtype=float), ys: 
                    xyz: wp.array(dtype=wp.vec3), alpha: wp.array(dtype=float), z: wp.array(dtype=float),
                    weight: wp.array(dtype=float), mode: int):
     """Deposit a list of contributions (tests, host-made splats): mode 0 add_sample,
-    1 splat_filtered, 2 splat (unfiltered)."""
+    1 splat_filtered, 2 splat (unfiltered), 3 only count one sample per entry."""
     i = wp.tid()
-    if mode == 0:
+    if mode == 3:
+        film_count_samples(film, group, 1)
+    elif mode == 0:
         film_add_sample_weighted(film, group, xs[i], ys[i], xyz[i], alpha[i], z[i], weight[i])
     elif mode == 1:
         film_splat_filtered(film, group, xs[i], ys[i], xyz[i], weight[i])

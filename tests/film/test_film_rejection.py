@@ -85,3 +85,18 @@ def test_depth_buffer(make_film, device):
     film.accumulate_from_device()
     z = film.depth()
     assert z[2, 2] == pytest.approx(3.0) and z[1, 4] == 0.0 and z.sum() == pytest.approx(3.0)
+
+
+def test_clear_and_count_kernels(make_film, device):
+    import warp as wp
+
+    from luxwarp.kernels.film import clear_film
+
+    film = make_film({"xresolution": 4, "yresolution": 3, "write_png_ZBuf": True}, light_groups=["a", "b"])
+    df = film.device_film(device)
+    deposit(df, device, [1.5, 2.5], [1.5, 0.5], np.array([1.0, 2.0, 3.0]), z=[1.0, 2.0], group=1)
+    deposit(df, device, np.zeros(5), np.zeros(5), np.zeros(3), group=1, mode=3)
+    assert df.samples.numpy().tolist() == [0, 5] and df.weight.numpy()[1].sum() > 0
+    wp.launch(clear_film, dim=(2, 3, 4), inputs=[df], device=device)
+    for a in (df.xyza, df.weight, df.zsum, df.zcount, df.samples):
+        assert not np.any(a.numpy())
