@@ -94,10 +94,12 @@ TYPES = [
     mat("null", common=False),
 ]
 
-# LuxRender 1.x materials seen in real files or common exporters (defaults from 1.x, not 0.8)
+# LuxRender 1.x materials seen in real files or common exporters (defaults read from the 1.x
+# sources where available; glossycoating's are those of glossy)
 X = {"lux_1x": True, "era": "1.x"}
 TYPES += [
-    mat("metal2", [("fresnel tex", "fresnel", None, {"note": "a fresnel texture (aluminium if absent)"})]
+    # materials/metal2.cpp: a constant fresnel index 5 when absent
+    mat("metal2", [("fresnel tex", "fresnel", 5.0, {"note": "a fresnel texture or an index"})]
         + ROUGH, **X),
     mat("glossycoating", [
         ("string", "basematerial", "", {"note": "a named material"}),
@@ -105,11 +107,13 @@ TYPES += [
         ("float tex", "index", 0.0)] + ROUGH + [("bool", "multibounce", False)], **X),
     mat("doubleside", [
         ("string", "frontnamedmaterial", ""), ("string", "backnamedmaterial", ""),
-        ("bool", "usefrontforfront", True)], **X),
+        ("bool", "alwaysfront", True)], **X),
     mat("layered", [("string", f"namedmaterial{i}", "") for i in range(1, 5)]
         + [("float tex", f"opacity{i}", 1.0) for i in range(1, 5)], **X),
     mat("cloth", [
-        ("string", "presetname", "denim"),
+        ("string", "presetname", "denim", {"choices": (
+            "denim", "silk_charmeuse", "cotton_twill", "wool_gabardine", "polyester_lining_cloth",
+            "silk_shantung"), "fallback": "denim"}),
         ("color tex", "warp_Kd", 0.0), ("color tex", "warp_Ks", 0.0),
         ("color tex", "weft_Kd", 0.0), ("color tex", "weft_Ks", 0.0),
         ("float", "repeat_u", 100.0), ("float", "repeat_v", 100.0)], **X),

@@ -139,7 +139,8 @@ TYPES = [
 # LuxRender 1.x textures found in real files (defaults from 1.x)
 X = {"lux_1x": True, "era": "1.x"}
 TYPES += [
-    tex("fresnelcolor", (FR,), [("color tex", "Kr", 0.5)], **X),
+    # textures/fresnelcolor.cpp reads "color"; LuxBlend-era exporters write "Kr"
+    tex("fresnelcolor", (FR,), [("color tex", "color", 0.5, {"aliases": ("Kr",)})], **X),
     tex("fresnelname", (FR,), [("string", "name", "aluminium"), ("string", "filename", "")], **X),
     tex("add", (F, C), [("same tex", "tex1", 1.0), ("same tex", "tex2", 1.0)], **X),
     tex("subtract", (F, C), [("same tex", "tex1", 1.0), ("same tex", "tex2", 1.0)], **X),
