@@ -15,6 +15,8 @@ import numpy as np
 
 from .subdivision import loop_subdivide, vertex_normals
 
+MAX_SUBDIV_TRIANGLES = 1 << 25  # Loop levels are capped so that a mesh stays below ~33M triangles
+
 
 @dataclass
 class TriangleMesh:
@@ -158,6 +160,15 @@ def refine_mesh(shape, diagnostics, P, tris, N, uv, levels) -> TriangleMesh:
         diagnostics.warn_once(("microdisplacement",), _loc(shape, "subdivscheme", "string"),
                               'subdivscheme "microdisplacement" is approximated by Loop subdivision '
                               'followed by vertex displacement')
+    if scheme == "microdisplacement" and levels > 2:
+        levels = 2  # its nsubdivlevels sets a per-triangle micro-grid, not Loop steps
+    cap = levels
+    while cap > 0 and len(tris) * 4**cap > MAX_SUBDIV_TRIANGLES:
+        cap -= 1
+    if cap < levels:
+        diagnostics.warning(_loc(shape, "nsubdivlevels", "integer"),
+                            f"nsubdivlevels {levels} would make {len(tris) * 4**levels} triangles; using {cap}")
+        levels = cap
     if levels > 0 or dmap:
         sharp = bool(ps.find_bool("dmsharpboundary", False))
         P, tris, uv = loop_subdivide(P, tris, uv, levels, sharp_boundary=sharp)

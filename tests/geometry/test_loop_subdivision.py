@@ -155,3 +155,14 @@ def test_vertex_normals_of_cube_point_outward():
     p, t = cube()
     n = vertex_normals(p, t)
     assert np.all(np.einsum("ij,ij->i", n, p) > 0)
+
+
+def test_runaway_levels_are_capped(monkeypatch):
+    import luxwarp.geometry.meshes as meshes
+
+    monkeypatch.setattr(meshes, "MAX_SUBDIV_TRIANGLES", 12 * 16)
+    p, t = cube()
+    d = Diagnostics()
+    (m,) = build_shape(shape_with("mesh", {("point", "P"): p.ravel(), ("integer", "indices"): t.ravel() * 1.0,
+                                           ("integer", "nsubdivlevels"): np.array([9.0])}), ".", d)
+    assert m.triangle_count == 12 * 16 and "using 2" in d.warnings[0].message
