@@ -29,8 +29,14 @@ MAX_ILLEGAL_REPORTS = 20  # per file; binary garbage would otherwise flood the o
 class Token(NamedTuple):
     kind: str
     value: object  # str, float, np.ndarray (ARRAY) or None
-    loc: FileLoc
+    path: str
+    line: int
+    col: int
     raw: bytes = b""  # STRING: the bytes between the quotes, unescaped (Include names)
+
+    @property
+    def loc(self) -> FileLoc:  # made on demand: most tokens never need one
+        return FileLoc(self.path, self.line, self.col)
 
 
 _SKIP = re.compile(rb"(?:[ \t\r\f\v]+|#[^\n]*|\n)*")
@@ -90,60 +96,65 @@ def tokenize(data: bytes, path: str, diagnostics: Diagnostics):
                 line_start = data.rfind(b"\n", pos, end) + 1
             pos = end
         if pos >= n:
-            yield Token(EOF, None, FileLoc(path, line, pos - line_start + 1))
+            yield Token(EOF, None, path, line, pos - line_start + 1)
             return
-        loc = FileLoc(path, line, pos - line_start + 1)
+        col = pos - line_start + 1
         kind = start_of(data[pos])
         if kind is NUMBER:
             m = _NUMBER.match(data, pos)
             if m is not None:
                 pos = m.end()
-                yield Token(NUMBER, float(m.group()), loc)
+                yield Token(NUMBER, float(m.group()), path, line, col)
                 continue
             kind = None  # a lone sign or dot
         elif kind is IDENT:
             m = _IDENT.match(data, pos)
             pos = m.end()
-            yield Token(IDENT, m.group().decode("ascii"), loc)
+            yield Token(IDENT, m.group().decode("ascii"), path, line, col)
             continue
         elif kind is LBRACKET:
             close = data.find(b"]", pos + 1)
             values = fast_numbers(data[pos + 1:close]) if close > 0 else None
             if values is not None:
+                token = Token(ARRAY, values, path, line, col)
                 nl = data.count(b"\n", pos, close)
                 if nl:
                     line += nl
                     line_start = data.rfind(b"\n", pos, close) + 1
                 pos = close + 1
-                yield Token(ARRAY, values, loc)
+                yield token
                 continue
             pos += 1
-            yield Token(LBRACKET, None, loc)
+            yield Token(LBRACKET, None, path, line, col)
             continue
         elif kind is RBRACKET:
             pos += 1
-            yield Token(RBRACKET, None, loc)
+            yield Token(RBRACKET, None, path, line, col)
             continue
         elif kind is STRING:
             m = _STRING.match(data, pos)
             if m is None:
-                diagnostics.error(loc, "unterminated string")
+                diagnostics.error(FileLoc(path, line, col), "unterminated string")
                 pos = n
                 continue
-            raw = m.group(1)
-            value = _unescape(raw, loc, diagnostics)
+            raw, line0 = m.group(1), line
+            if b"\\" in raw or b"\n" in raw or len(raw) > MAX_STRING:
+                value = _unescape(raw, FileLoc(path, line, col), diagnostics)
+            else:
+                value = decode(raw)
             nl = raw.count(b"\n")
             if nl:
                 line += nl
                 line_start = data.rfind(b"\n", pos, m.end()) + 1
             pos = m.end()
-            yield Token(STRING, value, loc, raw)
+            yield Token(STRING, value, path, line0, col, raw)
             continue
         # anything else: LuxRender logs "Illegal character" and skips it
         illegal += 1
         if illegal <= MAX_ILLEGAL_REPORTS:
             ch = data[pos:pos + 1]
             shown = ch.decode("ascii") if 32 < data[pos] < 127 else f"\\x{data[pos]:02x}"
+            loc = FileLoc(path, line, col)
             diagnostics.warning(loc, f"illegal character '{shown}' skipped")
             if illegal == MAX_ILLEGAL_REPORTS:
                 diagnostics.warning(loc, "further illegal characters in this file are not reported")

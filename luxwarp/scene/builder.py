@@ -56,7 +56,7 @@ class Builder(WorldStatements):
     def _spec(self, category, type_name, loc, statement, tex_class=None):
         """(ok, TypeSpec|None): an unknown type is an error with a did-you-mean."""
         spec = self._registry_lookup(category, type_name, tex_class)
-        known = registry.types_of(category)
+        known = registry.types_of(category) if spec is None else ()
         if spec is None and known:  # (an empty table means the registry is not loaded: accept)
             word = getattr(registry, "category_word", lambda c: c)(category)
             self.diag.error(loc, f'{statement}: unknown {word} type "{type_name}"'

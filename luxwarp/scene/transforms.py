@@ -70,5 +70,6 @@ def inverse(m: np.ndarray) -> np.ndarray | None:
 
 
 def swaps_handedness(m: np.ndarray) -> bool:
-    with np.errstate(all="ignore"):
-        return bool(np.linalg.det(m[:3, :3]) < 0.0)
+    """det of the upper 3x3 < 0 (written out: np.linalg.det costs 10x more per shape)."""
+    (a, b, c), (d, e, f), (g, h, i) = m[:3, :3].tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) < 0.0

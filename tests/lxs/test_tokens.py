@@ -107,3 +107,8 @@ def test_one_line_of_a_million_numbers():
 def test_non_utf8_strings_are_read_as_latin1():
     (tok,) = toks(b'"caf\xe9"')
     assert tok.value == "caf\u00e9"
+
+
+def test_array_token_is_located_at_its_bracket():
+    ts = toks('"point P"\n  [0 0 0\n 1 1 1] X')
+    assert (ts[1].loc.line, ts[1].loc.col) == (2, 3) and (ts[2].loc.line, ts[2].loc.col) == (3, 9)

@@ -288,3 +288,30 @@ def test_portals_do_not_leak_into_the_next_world():
                              'WorldEnd', diagnostics=d)
     assert worlds[0].lights[0].portals == [] and worlds[1].portals == []
     assert "portal with no current LightSource" in d.warnings[-1].message
+
+
+def test_volume_regions_and_named_volumes():
+    desc = world('Translate 0 0 2\nVolume "homogeneous" "color sigma_a" [1 1 1]\nMakeNamedVolume "g" "clear"')
+    (region,) = desc.volumes
+    assert region.kind == "volume" and region.name is None and region.world_from_volume[2, 3] == 2
+    (medium,) = desc.named_volumes
+    assert medium.kind == "medium" and medium.name == "g"
+
+
+def test_texture_transform_and_redefinition():
+    d = Diagnostics()
+    desc = world('Scale 2 2 2\nTexture "t" "float" "constant" "float value" [1]\n'
+                 'Texture "t" "float" "constant" "float value" [2]\nTexture "t" "color" "constant"', d)
+    assert len(desc.textures) == 3 and desc.textures[0].world_from_texture[0, 0] == 2
+    assert [w.message[:28] for w in d.warnings] == ['float texture "t" redefined ']
+    errs = errors_of('WorldBegin\nTexture "t" "spectrum" "constant"\nWorldEnd')
+    assert errs == ['<string>:2:1: error: Texture "t": unknown texture class "spectrum" (use float, color or '
+                    'fresnel)']
+
+
+def test_search_path_is_ignored_and_light_group_params_warn():
+    d = Diagnostics()
+    desc = load('SearchPath "/somewhere"\nWorldBegin\nLightGroup "g" "float gain" [2]\nLightSource "point"\n'
+                'WorldEnd', d)
+    assert desc.lights[0].light_group == "g"
+    assert [w.message for w in d.warnings] == ['LightGroup takes no parameters; "float gain" ignored']
