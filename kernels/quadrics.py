@@ -180,8 +180,9 @@ def intersect_quadric(kind: int, params: wp.array2d(dtype=float), q: int, o: wp.
     cc = surface_f(c, o)
     t0 = float(0.0)
     t1 = float(0.0)
-    if wp.abs(a) <= 1.0e-7 * scale:
-        # ray parallel to the axis (cylinder) or a generator (cone, paraboloid): linear
+    if wp.abs(a) <= 1.0e-12 * scale:
+        # ray parallel to the axis (cylinder) or a generator (cone, paraboloid): linear.
+        # (A tiny but nonzero a is fine below: the stable form gives the huge root as qq/a.)
         if b == 0.0:
             return miss
         t0 = -cc / b

@@ -245,3 +245,13 @@ def test_degenerate_shapes_are_errors():
     assert quadric_from_shape(make_shape("sphere", radius=-1.0), d) is None
     assert quadric_from_shape(make_shape("hyperboloid", p1=(1.0, 0, 1), p2=(0.0, 1, 1)), d) is None
     assert len(d.errors) == 3 and all(e.loc.line == 1 for e in d.errors)
+
+
+def test_nearly_axial_ray_in_a_long_cylinder(device):
+    # |d_xy| = 1e-4: the wall is met at t = r / 1e-4, which a long cylinder still contains
+    qd = quadric("cylinder", radius=1.0, zmin=-1.0, zmax=2.0e4)
+    d = np.array([1e-4, 0.0, 1.0])
+    d /= np.linalg.norm(d)
+    tuv, nrm = trace(device, qd, [[0, 0, 0]], [d])
+    assert tuv[0, 0] == pytest.approx(1.0 / d[0], rel=1e-4)
+    np.testing.assert_allclose(nrm[0], [1, 0, 0], atol=1e-5)
