@@ -269,6 +269,7 @@ def main(argv=None):
     ap.add_argument("--spp", type=int, default=None, help="luxwarp/mitsuba spp (cpu 16, gpu 256)")
     ap.add_argument("--seconds", type=float, default=10.0, help="time limit per cpu renderer")
     ap.add_argument("--threads", type=int, default=None, help="cpu threads (default: cores)")
+    ap.add_argument("--repeat", type=int, default=2, help="interleaved rounds; the best of each is kept")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(argv)
 
@@ -282,25 +283,33 @@ def main(argv=None):
     folder = tempfile.mkdtemp(prefix="luxwarp-bench-")
     lxs = write_scene(folder, res, res, args.depth)
 
-    results = [bench_luxwarp(lxs, device, spp, None if gpu else threads, None if gpu else args.seconds)]
+    runs = [lambda: bench_luxwarp(lxs, device, spp, None if gpu else threads, None if gpu else args.seconds)]
+    absent = []
     if gpu:
         if _installed("mitsuba"):
-            results.append(bench_mitsuba(folder, "cuda_ad_rgb", res, res, args.depth, spp, threads))
+            runs.append(lambda: bench_mitsuba(folder, "cuda_ad_rgb", res, res, args.depth, spp, threads))
         else:
-            results.append({"renderer": "mitsuba3 cuda_ad_rgb", "error": "not installed "
-                            "(pip install mitsuba==3.9.1 drjit==1.5.0)"})
+            absent.append({"renderer": "mitsuba3 cuda_ad_rgb",
+                           "error": "not installed (pip install mitsuba==3.9.1 drjit==1.5.0)"})
     else:
         if _installed("pyluxcore"):
-            results.append(bench_luxcore(lxs, res, res, args.depth, threads, args.seconds))
+            runs.append(lambda: bench_luxcore(lxs, res, res, args.depth, threads, args.seconds))
         else:
-            results.append({"renderer": "luxcore PATHCPU", "error": "not installed "
-                            "(pip install pyluxcore==2.11.2)"})
+            absent.append({"renderer": "luxcore PATHCPU", "error": "not installed (pip install pyluxcore==2.11.2)"})
         if _installed("mitsuba"):
-            results.append(bench_mitsuba(folder, "llvm_ad_rgb", res, res, args.depth,
-                                         max(1, spp // 4), threads))
-    base = results[0]["msamples_per_s"]
+            runs.append(lambda: bench_mitsuba(folder, "llvm_ad_rgb", res, res, args.depth,
+                                              max(1, spp // 4), threads))
+    # interleaved repeats, best of each: a busy machine slows whichever runs at the time
+    best = [None] * len(runs)
+    for _ in range(max(1, args.repeat)):
+        for i, run in enumerate(runs):
+            r = run()
+            if best[i] is None or r.get("msamples_per_s", -1) > best[i].get("msamples_per_s", -1):
+                best[i] = r
+    results = best + absent
+    base = results[0].get("msamples_per_s")
     for r in results[1:]:
-        if "msamples_per_s" in r:
+        if "msamples_per_s" in r and base:
             r["luxwarp_ratio"] = base / r["msamples_per_s"]
     report = {"scene": "matte cornell box", "resolution": [res, res], "maxdepth": args.depth,
               "device": device, "results": results}

@@ -192,6 +192,12 @@ class DeviceScene:
         kernel = render_direct if kind == "directlighting" else render_path
         wp.load_module(kernel.module, device=self.device)
 
+    def worker_scope(self):
+        """Entered by each worker thread: makes this scene's device (CUDA context) current."""
+        import warp as wp
+
+        return wp.ScopedDevice(self.device)
+
     def new_worker_film(self, n_workers: int = 1):
         """A device film for one worker. Each gets its OWN max-Y warm-up state watching
         1/n_workers of the warm-up: one shared counter, atomically bumped by every sample
@@ -211,6 +217,8 @@ class DeviceScene:
     def launch(self, worker_film, sample_start: int, nspp: int):
         self.renderer.launch(worker_film.device, int(sample_start), int(nspp))
         worker_film.pending += int(nspp) * self.samples_per_pass
+        if not self.device.startswith("cpu"):
+            _throttle(worker_film, self.device)
 
     def merge(self, worker_film):
         """Add ONE worker's sums and sample count into the host film, then zero them
@@ -227,6 +235,18 @@ class DeviceScene:
 class WorkerFilm:
     device: object  # kernels.film.FilmDevice of one worker thread
     pending: int = 0  # samples rendered since the last merge
+    inflight: object = None  # GPU: event recorded after the previous launch
+
+
+def _throttle(worker_film, device):
+    """GPU launches are asynchronous: keep at most two in flight, so progress, halttime
+    and Ctrl-C see (nearly) finished work and the launch queue cannot grow without bound."""
+    import warp as wp
+
+    event = wp.record_event(wp.get_stream(device))
+    if worker_film.inflight is not None:
+        wp.synchronize_event(worker_film.inflight)
+    worker_film.inflight = event
 
 
 def _extent_pixels(film) -> int:

@@ -8,6 +8,7 @@ flmwriteinterval writes and FLM resume follow the fact sheet's 4.11-4.13.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import signal
@@ -124,6 +125,11 @@ class Worker(threading.Thread):
             k += self.n_workers
 
     def run(self):
+        scope = getattr(self.scene, "worker_scope", None)
+        with scope() if scope is not None else contextlib.nullcontext():
+            self._render()
+
+    def _render(self):
         try:
             for sample_start, n in self.chunks():
                 if self.halt.stopped:
