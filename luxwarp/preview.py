@@ -158,7 +158,8 @@ def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
         if what == "area":
             plotter.add_mesh(mesh, color=rgb, ambient=1.0, diffuse=0.0, specular=0.0)
         else:
-            plotter.add_mesh(mesh, color=rgb, opacity=alpha, smooth_shading=False)
+            # smooth within 30 degrees: tessellated quadrics look round, boxes keep their edges
+            plotter.add_mesh(mesh, color=rgb, opacity=alpha, smooth_shading=True, split_sharp_edges=True)
     eye = camera_frustum(desc, 1.0)[0]
     if not np.all(np.isfinite(lo)):
         lo, hi = eye - 1, eye + 1
