@@ -97,19 +97,19 @@ def _vertex_count(shape, diagnostics):
     if p is None:
         diagnostics.error(shape.loc, f'{shape.type}: missing vertex positions "point P"')
         return None
+    # wrong counts are errors (issue 2); LuxRender 0.8 logged them and dropped N / uv
     if len(p.values) % 3:
-        diagnostics.warning(p.loc, f'{shape.type}: "point P" has {len(p.values)} numbers, not a multiple '
-                                   "of 3 (the extra ones are ignored)")
+        diagnostics.error(p.loc, f'{shape.type}: "point P" has {len(p.values)} numbers, not a multiple of 3')
     nverts = len(p.values) // 3
     normals = shape.params.params.get(("normal", "N"))
-    if normals is not None and len(normals.values) // 3 != nverts:
-        diagnostics.warning(normals.loc, f'{shape.type}: {len(normals.values) // 3} normals for {nverts} '
-                                         "vertices; the normals are ignored (as in LuxRender 0.8)")
+    if normals is not None and len(normals.values) != 3 * nverts:
+        diagnostics.error(normals.loc, f'{shape.type}: "normal N" has {len(normals.values)} numbers for '
+                                       f"{nverts} vertices (expected {3 * nverts})")
     for uv_name in ("uv", "st"):
         uv = shape.params.params.get(("float", uv_name))
         if uv is not None and len(uv.values) != 2 * nverts:
-            diagnostics.warning(uv.loc, f'{shape.type}: "float {uv_name}" has {len(uv.values)} values for '
-                                        f"{nverts} vertices (expected {2 * nverts}); ignored")
+            diagnostics.error(uv.loc, f'{shape.type}: "float {uv_name}" has {len(uv.values)} values for '
+                                      f"{nverts} vertices (expected {2 * nverts})")
     return nverts
 
 

@@ -315,3 +315,19 @@ def test_search_path_is_ignored_and_light_group_params_warn():
                 'WorldEnd', d)
     assert desc.lights[0].light_group == "g"
     assert [w.message for w in d.warnings] == ['LightGroup takes no parameters; "float gain" ignored']
+
+
+@pytest.mark.parametrize("params,message", [
+    ('"integer indices" [0 1 2 0] "point P" [0 0 0 1 0 0 0 1 0]',
+     '"integer indices" has 4 values, not a multiple of 3'),
+    ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1]', '"point P" has 8 numbers, not a multiple of 3'),
+    ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1 0] "normal N" [0 0 1]',
+     '"normal N" has 3 numbers for 3 vertices (expected 9)'),
+    ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1 0] "float uv" [0 0 1 0]',
+     '"float uv" has 4 values for 3 vertices (expected 6)'),
+    ('"integer indices" [0 1 -1] "point P" [0 0 0 1 0 0 0 1 0]', 'vertex index -1 in "indices" is out of range'),
+    ('"point P" [0 0 0 1 0 0 0 1 0]', 'missing vertex indices "integer indices"'),
+])
+def test_mesh_count_errors(params, message):
+    errs = errors_of(f'WorldBegin\nShape "trianglemesh" {params}\nWorldEnd')
+    assert any(message in e for e in errs), errs
