@@ -174,6 +174,7 @@ class DeviceScene:
     geometry: GeometryTables | None = None
     accel: object = None  # luxwarp.accel.Accel
     integrator_settings: object = None
+    pixelsamples: int = 1  # the sampler's samples per pixel visit (chunks are multiples)
     flm_path: str | None = None
     last_result: dict | None = None
 
@@ -289,6 +290,7 @@ def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=
                                         sampler.device_params(), film.sample_extent, device,
                                         order=_pixel_order(sampler, film, device))
     scene.integrator_settings = settings
+    scene.pixelsamples = int(sampler.pixelsamples)
     return scene
 
 

@@ -73,10 +73,22 @@ def default_threads(device: str) -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def spp_per_launch(device: str, samples_per_pass: int) -> int:
-    """A deterministic chunk size (spp per launch), so a fixed seed gives a fixed image."""
+def spp_per_launch(device: str, samples_per_pass: int, pixelsamples: int = 1) -> int:
+    """A deterministic chunk size (spp per launch), so a fixed seed gives a fixed image;
+    a multiple of the sampler's pixelsamples, so low-discrepancy pixel groups stay whole."""
     target = TARGET_SAMPLES_PER_LAUNCH["cpu" if device.startswith("cpu") else "cuda"]
-    return int(min(MAX_SPP_PER_LAUNCH, max(1, target // max(1, samples_per_pass))))
+    chunk = int(min(MAX_SPP_PER_LAUNCH, max(1, target // max(1, samples_per_pass))))
+    ps = max(1, int(pixelsamples))
+    return max(ps, chunk // ps * ps)
+
+
+def whole_passes(halt_spp, pixelsamples: int):
+    """0.8 halts at the end of a pixel pass (pixelsamples per visited pixel): the file's
+    haltspp rounded up to a multiple of pixelsamples (fact sheet 4.12)."""
+    if not halt_spp or halt_spp <= 0:
+        return halt_spp
+    ps = max(1, int(pixelsamples))
+    return int(math.ceil(halt_spp / ps) * ps)
 
 
 class HaltState:
@@ -166,7 +178,8 @@ class RenderLoop:
         self.write_interval = write_interval if write_interval and write_interval > 0 else None
         self.flm_interval = flm_interval if flm_interval and flm_interval > 0 else None
         self.start_spp = int(start_spp)  # spp already in the film (resumed FLM)
-        self.chunk_spp = chunk_spp or spp_per_launch(scene.device, scene.samples_per_pass)
+        self.chunk_spp = chunk_spp or spp_per_launch(scene.device, scene.samples_per_pass,
+                                                     getattr(scene, "pixelsamples", 1))
         self.progress = Progress(self.remaining_spp(), self.halt_time, quiet, stream, start_spp)
         self.poll = poll
         self.halt = HaltState()
@@ -293,7 +306,8 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
     scene = compile_mod.compile_scene(description, device=device, seed=seed, resolution=resolution,
                                       output=output, diagnostics=diagnostics, verbose=verbose)
     film = scene.film
-    halt_spp = spp if spp is not None else film.halt_spp
+    # --spp is exact; the file's haltspp ends on a whole pixel pass, as 0.8
+    halt_spp = spp if spp is not None else whole_passes(film.halt_spp, scene.pixelsamples)
     halt_time = halttime if halttime is not None else film.halt_time
     start_spp = compile_mod.resume_from_flm(scene, diagnostics)
     scene.prepare()

@@ -132,6 +132,14 @@ def test_chunk_size_is_deterministic_and_bounded():
     assert driver.spp_per_launch("cpu", 16 * 16) == driver.MAX_SPP_PER_LAUNCH
     assert driver.spp_per_launch("cuda:0", 1024 * 1024) == 8
     assert driver.spp_per_launch("cpu", 10 ** 7) == 1
+    assert driver.spp_per_launch("cpu", 16 * 16, pixelsamples=3) == 255
+    assert driver.spp_per_launch("cpu", 10 ** 7, pixelsamples=4) == 4
+    assert driver.spp_per_launch("cpu", 256 * 256, pixelsamples=8) == 8
+
+
+def test_file_haltspp_ends_on_a_whole_pixel_pass():
+    assert driver.whole_passes(5, 4) == 8 and driver.whole_passes(16, 4) == 16
+    assert driver.whole_passes(1, 1) == 1 and driver.whole_passes(-1, 4) == -1
 
 
 def test_progress_line_and_time_left():

@@ -52,6 +52,13 @@ def test_haltspp_from_the_film_statement(tmp_path):
     assert r.scene.film.counts[0] == 16 * r.scene.samples_per_pass
 
 
+def test_file_haltspp_rounds_up_to_whole_pixel_passes(tmp_path):
+    path = tmp_path / "five.lxs"
+    path.write_text(CORNELL.read_text().replace('"integer haltspp" [16]', '"integer haltspp" [5]'))
+    assert _render(path, tmp_path, resolution=(4, 4)).spp == 8  # pixelsamples 4, as 0.8
+    assert _render(path, tmp_path, resolution=(4, 4), spp=5).spp == 5  # --spp is exact
+
+
 def test_halttime_stops_in_time(tmp_path):
     t0 = time.monotonic()
     r = _render(_without_haltspp(tmp_path), tmp_path, resolution=(8, 8), halttime=1.0)
