@@ -79,6 +79,31 @@ def azimuth(p: wp.vec3) -> float:
 
 
 @wp.func
+def quadric_zrange(kind: int, params: wp.array2d(dtype=float), q: int) -> wp.vec2:
+    """The z interval kept by the clipping (a lens component is not clipped in z)."""
+    if kind == QUADRIC_SPHERE or kind == QUADRIC_CYLINDER or kind == QUADRIC_PARABOLOID:
+        return wp.vec2(params[q, 1], params[q, 2])
+    if kind == QUADRIC_CONE:
+        return wp.vec2(0.0, params[q, 2])
+    if kind == QUADRIC_HYPERBOLOID:
+        return wp.vec2(wp.min(params[q, 3], params[q, 4]), wp.max(params[q, 3], params[q, 4]))
+    return wp.vec2(-1.0e30, 1.0e30)
+
+
+@wp.func
+def quadric_v(kind: int, params: wp.array2d(dtype=float), q: int, z: float) -> float:
+    """LuxRender's v at height z (every kind but the disk)."""
+    if kind == QUADRIC_SPHERE or kind == QUADRIC_LENSCOMPONENT:
+        theta = wp.acos(wp.clamp(z / params[q, 0], -1.0, 1.0))
+        return (theta - params[q, 4]) / (params[q, 5] - params[q, 4])
+    if kind == QUADRIC_CYLINDER or kind == QUADRIC_PARABOLOID:
+        return (z - params[q, 1]) / (params[q, 2] - params[q, 1])
+    if kind == QUADRIC_CONE:
+        return z / params[q, 1]
+    return (z - params[q, 3]) / (params[q, 4] - params[q, 3])
+
+
+@wp.func
 def quadric_uv_if_inside(kind: int, params: wp.array2d(dtype=float), q: int, p: wp.vec3) -> wp.vec3:
     """(1, u, v) when the surface point p lies in the clipped part, else (0, 0, 0)."""
     miss = wp.vec3(0.0, 0.0, 0.0)
@@ -86,34 +111,14 @@ def quadric_uv_if_inside(kind: int, params: wp.array2d(dtype=float), q: int, p: 
     phi = azimuth(p)
     if kind != QUADRIC_LENSCOMPONENT and phimax < TWO_PI and phi > phimax:
         return miss
-    u = phi / phimax
-    z = p[2]
-    v = float(0.0)
-    if kind == QUADRIC_SPHERE or kind == QUADRIC_LENSCOMPONENT:
-        r = params[q, 0]
-        if kind == QUADRIC_SPHERE and (z < params[q, 1] or z > params[q, 2]):
+    zr = quadric_zrange(kind, params, q)
+    if p[2] < zr[0] or p[2] > zr[1]:
+        return miss
+    if kind == QUADRIC_LENSCOMPONENT:
+        a = params[q, 6]
+        if p[0] * p[0] + p[1] * p[1] > a * a:
             return miss
-        if kind == QUADRIC_LENSCOMPONENT:
-            a = params[q, 6]
-            if p[0] * p[0] + p[1] * p[1] > a * a:
-                return miss
-        theta = wp.acos(wp.clamp(z / r, -1.0, 1.0))
-        v = (theta - params[q, 4]) / (params[q, 5] - params[q, 4])
-    elif kind == QUADRIC_CYLINDER or kind == QUADRIC_PARABOLOID:
-        if z < params[q, 1] or z > params[q, 2]:
-            return miss
-        v = (z - params[q, 1]) / (params[q, 2] - params[q, 1])
-    elif kind == QUADRIC_CONE:
-        if z < 0.0 or z > params[q, 2]:
-            return miss
-        v = z / params[q, 1]
-    elif kind == QUADRIC_HYPERBOLOID:
-        z1 = params[q, 3]
-        z2 = params[q, 4]
-        if z < wp.min(z1, z2) or z > wp.max(z1, z2):
-            return miss
-        v = (z - z1) / (z2 - z1)
-    return wp.vec3(1.0, u, v)
+    return wp.vec3(1.0, phi / phimax, quadric_v(kind, params, q, p[2]))
 
 
 @wp.func
@@ -162,57 +167,51 @@ def intersect_disk(params: wp.array2d(dtype=float), q: int, o: wp.vec3, d: wp.ve
 
 
 @wp.func
-def intersect_quadric(kind: int, params: wp.array2d(dtype=float), q: int, o: wp.vec3, d: wp.vec3,
-                      tmin: float, tmax: float) -> wp.vec3:
-    """Closest hit in (tmin, tmax) of an object-space ray: (t, u, v); t < 0 means no hit."""
-    miss = wp.vec3(-1.0, 0.0, 0.0)
-    if kind == QUADRIC_DISK:
-        return intersect_disk(params, q, o, d, tmin, tmax)
-    c = quadric_coeffs(kind, params, q)
+def surface_roots(c: wp.vec3, o: wp.vec3, d: wp.vec3) -> wp.vec3:
+    """Where o + t d meets x^2 + y^2 = Q(z): (number of roots (0 or 2), t0 <= t1)."""
     # restart the ray at its closest approach to the object origin, so that the
-    # quadratic's coefficients do not cancel catastrophically for far-away origins
+    # coefficients do not cancel catastrophically for far-away origins
     scale = wp.dot(d, d)
     tc = -wp.dot(o, d) / scale
-    o0 = o
-    o = o + tc * d
+    s = o + tc * d
     a = d[0] * d[0] + d[1] * d[1] - c[0] * d[2] * d[2]
-    b = 2.0 * (o[0] * d[0] + o[1] * d[1] - c[0] * o[2] * d[2]) - c[1] * d[2]
-    cc = surface_f(c, o)
+    b = 2.0 * (s[0] * d[0] + s[1] * d[1] - c[0] * s[2] * d[2]) - c[1] * d[2]
+    cc = surface_f(c, s)
     t0 = float(0.0)
     t1 = float(0.0)
     if wp.abs(a) <= 1.0e-12 * scale:
         # ray parallel to the axis (cylinder) or a generator (cone, paraboloid): linear.
         # (A tiny but nonzero a is fine below: the stable form gives the huge root as qq/a.)
         if b == 0.0:
-            return miss
+            return wp.vec3(0.0, 0.0, 0.0)
         t0 = -cc / b
         t1 = t0
     else:
         disc = b * b - 4.0 * a * cc
         if disc < 0.0:
-            return miss
-        sq = wp.sqrt(disc)
-        qq = float(0.0)
-        if b < 0.0:
-            qq = -0.5 * (b - sq)
-        else:
-            qq = -0.5 * (b + sq)
+            return wp.vec3(0.0, 0.0, 0.0)
+        qq = -0.5 * (b + wp.sign(b) * wp.sqrt(disc))  # the stable quadratic formula
         t0 = qq / a
         t1 = t0
         if qq != 0.0:
             t1 = cc / qq
-        if t0 > t1:
-            tt = t0
-            t0 = t1
-            t1 = tt
-    t0 = refine_root(c, o0, d, t0 + tc)
-    t1 = refine_root(c, o0, d, t1 + tc)
+    return wp.vec3(2.0, refine_root(c, o, d, wp.min(t0, t1) + tc), refine_root(c, o, d, wp.max(t0, t1) + tc))
+
+
+@wp.func
+def intersect_quadric(kind: int, params: wp.array2d(dtype=float), q: int, o: wp.vec3, d: wp.vec3,
+                      tmin: float, tmax: float) -> wp.vec3:
+    """Closest hit in (tmin, tmax) of an object-space ray: (t, u, v); t < 0 means no hit."""
+    miss = wp.vec3(-1.0, 0.0, 0.0)
+    if kind == QUADRIC_DISK:
+        return intersect_disk(params, q, o, d, tmin, tmax)
+    roots = surface_roots(quadric_coeffs(kind, params, q), o, d)
+    if roots[0] == 0.0:
+        return miss
     for i in range(2):
-        t = t0
-        if i == 1:
-            t = t1
+        t = roots[1 + i]
         if t > tmin and t < tmax:
-            hit = quadric_uv_if_inside(kind, params, q, o0 + t * d)
+            hit = quadric_uv_if_inside(kind, params, q, o + t * d)
             if hit[0] > 0.0:
                 return wp.vec3(t, hit[1], hit[2])
             if kind == QUADRIC_LENSCOMPONENT:
@@ -243,6 +242,22 @@ def hyperboloid_density(params: wp.array2d(dtype=float), q: int, z: float) -> fl
 
 
 @wp.func
+def hyperboloid_area_per_radian(params: wp.array2d(dtype=float), q: int) -> float:
+    """Simpson's rule over z of the area density (no closed form with LuxRender's fit)."""
+    z1 = params[q, 3]
+    z2 = params[q, 4]
+    n = int(256)
+    h = (z2 - z1) / float(n)
+    s = hyperboloid_density(params, q, z1) + hyperboloid_density(params, q, z2)
+    for i in range(1, n):
+        w = 2.0
+        if i % 2 == 1:
+            w = 4.0
+        s = s + w * hyperboloid_density(params, q, z1 + h * float(i))
+    return wp.abs(s * h / 3.0)
+
+
+@wp.func
 def quadric_area(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
     """Area of the clipped surface (what LuxRender's area-light rescale uses)."""
     phimax = quadric_phimax(kind, params, q)
@@ -269,18 +284,42 @@ def quadric_area(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
         a = wp.min(params[q, 6], r)
         zc = wp.sqrt(r * r - a * a)
         return 2.0 * TWO_PI * r * (r - zc)  # the two caps inside the aperture
-    # hyperboloid: Simpson's rule over z
-    z1 = params[q, 3]
-    z2 = params[q, 4]
-    n = int(256)
-    h = (z2 - z1) / float(n)
-    s = hyperboloid_density(params, q, z1) + hyperboloid_density(params, q, z2)
-    for i in range(1, n):
-        w = 2.0
-        if i % 2 == 1:
-            w = 4.0
-        s = s + w * hyperboloid_density(params, q, z1 + h * float(i))
-    return phimax * wp.abs(s * h / 3.0)
+    return phimax * hyperboloid_area_per_radian(params, q)
+
+
+@wp.func
+def sample_profile(kind: int, params: wp.array2d(dtype=float), q: int, u1: float) -> wp.vec2:
+    """(rho, z) of the sample's height: inverse area CDF along the profile (hyperboloid: uniform z)."""
+    r = params[q, 0]
+    z = float(0.0)
+    if kind == QUADRIC_SPHERE:
+        z = params[q, 1] + u1 * (params[q, 2] - params[q, 1])  # Archimedes: uniform in z
+        return wp.vec2(wp.sqrt(wp.max(r * r - z * z, 0.0)), z)
+    if kind == QUADRIC_LENSCOMPONENT:
+        zc = wp.sqrt(wp.max(r * r - params[q, 6] * params[q, 6], 0.0))
+        w = 2.0 * u1 - 1.0  # two caps of equal area: the sign picks the cap
+        z = wp.sign(w) * (zc + wp.abs(w) * (r - zc))
+        return wp.vec2(wp.sqrt(wp.max(r * r - z * z, 0.0)), z)
+    if kind == QUADRIC_CYLINDER:
+        return wp.vec2(r, params[q, 1] + u1 * (params[q, 2] - params[q, 1]))
+    if kind == QUADRIC_DISK:
+        ri = params[q, 2]
+        return wp.vec2(wp.sqrt(ri * ri + u1 * (params[q, 1] * params[q, 1] - ri * ri)), params[q, 0])
+    if kind == QUADRIC_CONE:
+        h = params[q, 1]
+        rc = r * (1.0 - params[q, 2] / h)
+        rho = wp.sqrt(rc * rc + u1 * (r * r - rc * rc))  # area density proportional to rho
+        return wp.vec2(rho, h * (1.0 - rho / r))
+    if kind == QUADRIC_PARABOLOID:
+        k = params[q, 2] / (r * r)
+        a1 = 1.0 + 4.0 * k * params[q, 1]
+        a2 = 1.0 + 4.0 * k * params[q, 2]
+        a15 = a1 * wp.sqrt(a1)
+        m = wp.pow(a15 + u1 * (a2 * wp.sqrt(a2) - a15), 2.0 / 3.0)  # inverse of the area CDF
+        z = (m - 1.0) / (4.0 * k)
+        return wp.vec2(wp.sqrt(wp.max(z / k, 0.0)), z)
+    z = params[q, 3] + u1 * (params[q, 4] - params[q, 3])
+    return wp.vec2(wp.sqrt(wp.max((params[q, 0] * z + params[q, 1]) * z + params[q, 2], 0.0)), z)
 
 
 @wp.func
@@ -294,58 +333,19 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
     """
     s = QuadricSample()
     phimax = quadric_phimax(kind, params, q)
+    if kind == QUADRIC_LENSCOMPONENT:
+        phimax = TWO_PI  # phimax does not clip a lens component
     phi = u2 * phimax
-    cp = wp.cos(phi)
-    sp = wp.sin(phi)
-    r = params[q, 0]
-    rho = float(0.0)
-    z = float(0.0)
-    if kind == QUADRIC_SPHERE:
-        z = params[q, 1] + u1 * (params[q, 2] - params[q, 1])  # Archimedes: uniform in z
-        rho = wp.sqrt(wp.max(r * r - z * z, 0.0))
-    elif kind == QUADRIC_LENSCOMPONENT:
-        zc = wp.sqrt(wp.max(r * r - params[q, 6] * params[q, 6], 0.0))
-        w = 2.0 * u1 - 1.0  # two caps of equal area: sign picks the cap
-        z = wp.sign(w) * (zc + wp.abs(w) * (r - zc))
-        rho = wp.sqrt(wp.max(r * r - z * z, 0.0))
-        phi = u2 * TWO_PI
-        cp = wp.cos(phi)
-        sp = wp.sin(phi)
-    elif kind == QUADRIC_CYLINDER:
-        z = params[q, 1] + u1 * (params[q, 2] - params[q, 1])
-        rho = r
-    elif kind == QUADRIC_DISK:
-        ri = params[q, 2]
-        R = params[q, 1]
-        rho = wp.sqrt(ri * ri + u1 * (R * R - ri * ri))
-        z = params[q, 0]
-    elif kind == QUADRIC_CONE:
-        h = params[q, 1]
-        rc = r * (1.0 - params[q, 2] / h)
-        rho = wp.sqrt(rc * rc + u1 * (r * r - rc * rc))  # density proportional to rho
-        z = h * (1.0 - rho / r)
-    elif kind == QUADRIC_PARABOLOID:
-        k = params[q, 2] / (r * r)
-        a1 = 1.0 + 4.0 * k * params[q, 1]
-        a2 = 1.0 + 4.0 * k * params[q, 2]
-        a15 = a1 * wp.sqrt(a1)
-        m = wp.pow(a15 + u1 * (a2 * wp.sqrt(a2) - a15), 2.0 / 3.0)  # inverse of the area CDF
-        z = (m - 1.0) / (4.0 * k)
-        rho = wp.sqrt(wp.max(z / k, 0.0))
-    else:
-        z = params[q, 3] + u1 * (params[q, 4] - params[q, 3])
-        rho = wp.sqrt(wp.max((params[q, 0] * z + params[q, 1]) * z + params[q, 2], 0.0))
-    s.p = wp.vec3(rho * cp, rho * sp, z)
+    rz = sample_profile(kind, params, q, u1)
+    s.p = wp.vec3(rz[0] * wp.cos(phi), rz[0] * wp.sin(phi), rz[1])
     s.n = quadric_normal(kind, params, q, s.p)
-    uvh = quadric_uv_if_inside(kind, params, q, s.p)
+    s.u = phi / quadric_phimax(kind, params, q)
     if kind == QUADRIC_DISK:
-        s.u = u2
-        s.v = 1.0 - (rho - params[q, 2]) / (params[q, 1] - params[q, 2])
+        s.v = 1.0 - (rz[0] - params[q, 2]) / (params[q, 1] - params[q, 2])
     else:
-        s.u = uvh[1]
-        s.v = uvh[2]
+        s.v = quadric_v(kind, params, q, rz[1])
     if kind == QUADRIC_HYPERBOLOID:
-        g = hyperboloid_density(params, q, z)
+        g = hyperboloid_density(params, q, rz[1])
         s.pdf_area = 0.0  # 0: no surface at this z, discard the sample
         if g > 0.0:
             s.pdf_area = 1.0 / (phimax * wp.abs(params[q, 4] - params[q, 3]) * g)
