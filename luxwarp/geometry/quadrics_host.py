@@ -40,70 +40,92 @@ def _phimax(ps) -> float:
     return math.radians(min(max(ps.find_float("phimax", 360.0), 0.0), 360.0))
 
 
+class _Degenerate(ValueError):
+    """A quadric whose parameters leave no surface."""
+
+
+def _sphere_like(ps, phimax, lens):
+    r = ps.find_float("radius", 1.0)
+    if r <= 0.0:
+        raise _Degenerate("radius must be > 0")
+    z0, z1 = ps.find_float("zmin", -r), ps.find_float("zmax", r)
+    zmin, zmax = min(max(min(z0, z1), -r), r), min(max(max(z0, z1), -r), r)  # clamped to the sphere
+    tmin, tmax = math.acos(zmin / r), math.acos(zmax / r)
+    if not lens:
+        if zmax <= zmin:
+            raise _Degenerate("zmin and zmax leave nothing of the sphere")
+        return QUADRIC_SPHERE, (r, zmin, zmax, phimax, tmin, tmax)
+    if zmax == zmin:  # only enters (u, v): keep it finite
+        tmin, tmax = 0.0, math.pi
+    ap = ps.find_float("aperture", 1.0) * 0.5  # `aperture` is a diameter
+    return QUADRIC_LENSCOMPONENT, (r, zmin, zmax, phimax, tmin, tmax, min(ap, r))
+
+
+def _cylinder(ps, phimax):
+    r = ps.find_float("radius", 1.0)
+    z0, z1 = ps.find_float("zmin", -1.0), ps.find_float("zmax", 1.0)
+    if r <= 0.0 or z0 == z1:
+        raise _Degenerate("needs radius > 0 and zmin != zmax")
+    return QUADRIC_CYLINDER, (r, min(z0, z1), max(z0, z1), phimax)
+
+
+def _disk(ps, phimax):
+    h, r, ri = ps.find_float("height", 0.0), ps.find_float("radius", 1.0), ps.find_float("innerradius", 0.0)
+    if r <= 0.0 or not (0.0 <= ri < r):
+        raise _Degenerate("needs radius > innerradius >= 0")
+    return QUADRIC_DISK, (h, r, ri, phimax)
+
+
+def _cone(ps, phimax):
+    r, r2, height = ps.find_float("radius", 1.0), ps.find_float("radius2", 0.0), ps.find_float("height", 1.0)
+    if r2 > r:
+        r, r2 = r2, r  # LuxRender swaps so that the radius shrinks upward
+    if r <= 0.0 or height <= 0.0:
+        raise _Degenerate("needs radius > 0 and height > 0")
+    if r2 == r:  # a frustum of zero taper is a cylinder
+        return QUADRIC_CYLINDER, (r, 0.0, height, phimax)
+    h_apex = height if r2 <= 0.0 else r * height / (r - r2)
+    return QUADRIC_CONE, (r, h_apex, height, phimax)
+
+
+def _paraboloid(ps, phimax):
+    r = ps.find_float("radius", 1.0)
+    z0, z1 = ps.find_float("zmin", 0.0), ps.find_float("zmax", 1.0)
+    zmin, zmax = min(z0, z1), max(z0, z1)
+    if r <= 0.0 or zmax <= 0.0 or zmin < 0.0 or zmin == zmax:
+        raise _Degenerate("needs radius > 0 and 0 <= zmin < zmax")
+    return QUADRIC_PARABOLOID, (r, zmin, zmax, phimax)
+
+
+def _hyperboloid(ps, phimax):
+    p1 = np.asarray(ps.find_point("p1", np.zeros(3)), float)
+    p2 = np.asarray(ps.find_point("p2", np.ones(3)), float)  # 0.8 default (1,1,1), fact sheet 8.1 #16
+    if p1[2] == p2[2]:
+        raise _Degenerate("p1 and p2 at the same height sweep no surface")
+    return QUADRIC_HYPERBOLOID, (*hyperboloid_coeffs(p1, p2), p1[2], p2[2], phimax)
+
+
+_BUILDERS = {"sphere": lambda ps, ph: _sphere_like(ps, ph, False),
+             "lenscomponent": lambda ps, ph: _sphere_like(ps, ph, True),
+             "cylinder": _cylinder, "disk": _disk, "cone": _cone, "paraboloid": _paraboloid,
+             "hyperboloid": _hyperboloid}
+
+
 def quadric_from_shape(shape, diagnostics=None) -> Quadric | None:
     """The Quadric for a quadric-type Shape, or None (with an error) when degenerate."""
-    ps = shape.params
-    kind = shape.type
-    phimax = _phimax(ps)
-
-    def bad(msg):
-        if diagnostics is not None:
-            diagnostics.error(shape.loc, f'Shape "{kind}": {msg}; shape ignored')
+    build = _BUILDERS.get(shape.type)
+    if build is None:
         return None
-
-    if phimax <= 0.0:
-        return bad("phimax must be > 0")
-    if kind in ("sphere", "lenscomponent"):
-        r = ps.find_float("radius", 1.0)
-        if r <= 0.0:
-            return bad("radius must be > 0")
-        z0, z1 = ps.find_float("zmin", -r), ps.find_float("zmax", r)
-        zmin, zmax = (min(max(min(z0, z1), -r), r), min(max(max(z0, z1), -r), r))
-        tmin, tmax = math.acos(min(max(zmin / r, -1.0), 1.0)), math.acos(min(max(zmax / r, -1.0), 1.0))
-        if kind == "sphere":
-            if zmax <= zmin:
-                return bad("zmin and zmax leave nothing of the sphere")
-            return Quadric(QUADRIC_SPHERE, _record(r, zmin, zmax, phimax, tmin, tmax))
-        if zmax == zmin:  # only enters (u, v): keep it finite
-            tmin, tmax = 0.0, math.pi
-        ap = ps.find_float("aperture", 1.0) * 0.5
-        return Quadric(QUADRIC_LENSCOMPONENT, _record(r, zmin, zmax, phimax, tmin, tmax, min(ap, r)))
-    if kind == "cylinder":
-        r = ps.find_float("radius", 1.0)
-        z0, z1 = ps.find_float("zmin", -1.0), ps.find_float("zmax", 1.0)
-        if r <= 0.0 or z0 == z1:
-            return bad("needs radius > 0 and zmin != zmax")
-        return Quadric(QUADRIC_CYLINDER, _record(r, min(z0, z1), max(z0, z1), phimax))
-    if kind == "disk":
-        h, r, ri = ps.find_float("height", 0.0), ps.find_float("radius", 1.0), ps.find_float("innerradius", 0.0)
-        if r <= 0.0 or not (0.0 <= ri < r):
-            return bad("needs radius > innerradius >= 0")
-        return Quadric(QUADRIC_DISK, _record(h, r, ri, phimax))
-    if kind == "cone":
-        r, r2, height = ps.find_float("radius", 1.0), ps.find_float("radius2", 0.0), ps.find_float("height", 1.0)
-        if r2 > r:
-            r, r2 = r2, r  # LuxRender swaps so that the radius shrinks upward
-        if r <= 0.0 or height <= 0.0:
-            return bad("needs radius > 0 and height > 0")
-        if r2 == r:  # a frustum of zero taper is a cylinder
-            return Quadric(QUADRIC_CYLINDER, _record(r, 0.0, height, phimax))
-        h_apex = height if r2 <= 0.0 else r * height / (r - r2)
-        return Quadric(QUADRIC_CONE, _record(r, h_apex, height, phimax))
-    if kind == "paraboloid":
-        r = ps.find_float("radius", 1.0)
-        z0, z1 = ps.find_float("zmin", 0.0), ps.find_float("zmax", 1.0)
-        zmin, zmax = min(z0, z1), max(z0, z1)
-        if r <= 0.0 or zmax <= 0.0 or zmin < 0.0 or zmin == zmax:
-            return bad("needs radius > 0 and 0 <= zmin < zmax")
-        return Quadric(QUADRIC_PARABOLOID, _record(r, zmin, zmax, phimax))
-    if kind == "hyperboloid":
-        p1 = ps.find_point("p1", np.zeros(3))
-        p2 = ps.find_point("p2", np.ones(3))
-        if p1[2] == p2[2]:
-            return bad("p1 and p2 at the same height sweep no surface")
-        a, b, c = hyperboloid_coeffs(np.asarray(p1, float), np.asarray(p2, float))
-        return Quadric(QUADRIC_HYPERBOLOID, _record(a, b, c, p1[2], p2[2], phimax))
-    return None
+    try:
+        phimax = _phimax(shape.params)
+        if phimax <= 0.0:
+            raise _Degenerate("phimax must be > 0")
+        kind, values = build(shape.params, phimax)
+    except _Degenerate as e:
+        if diagnostics is not None:
+            diagnostics.error(shape.loc, f'Shape "{shape.type}": {e}; shape ignored')
+        return None
+    return Quadric(kind, _record(*values))
 
 
 def hyperboloid_coeffs(p1, p2):
