@@ -131,45 +131,25 @@ def _add_lights(pv, plotter, desc, centre, size):
                              lighting=False)
 
 
-def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
-    """A pyvista Plotter holding the preview (the caller shows or screenshots it).
-
-    view="camera" looks through the scene camera; "overview" from behind it, frustum in sight."""
-    import pyvista as pv
-
-    if off_screen:
-        pv.OFF_SCREEN = True
-    xres, yres = _film_size(desc)
-    if window_size is None:
-        k = 1024 / max(xres, yres)
-        window_size = (max(int(xres * k), 64), max(int(yres * k), 64))
-    plotter = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
-    plotter.set_background("black")
-    parts = tessellate_scene(desc)
+def _add_shapes(pv, plotter, desc):
+    """Every shape, merged per colour; returns the scene's bounds (lo, hi)."""
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     groups = {}
-    for pos, tri, rgb, alpha, area in parts:
+    for pos, tri, rgb, alpha, area in tessellate_scene(desc):
         if len(pos) and np.all(np.abs(pos) < 1e5):  # the big 1.x `plane` would swamp the bounds
             lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
         key = ("area", AREA_YELLOW, 1.0) if area else ("surf", rgb, alpha)
         groups.setdefault(key, []).append(_poly(pv, pos, tri))
     for (what, rgb, alpha), polys in groups.items():
         mesh = polys[0] if len(polys) == 1 else pv.merge(polys)
-        if what == "area":
+        if what == "area":  # emissive: unlit yellow
             plotter.add_mesh(mesh, color=rgb, ambient=1.0, diffuse=0.0, specular=0.0)
-        else:
-            # smooth within 30 degrees: tessellated quadrics look round, boxes keep their edges
+        else:  # smooth within 30 degrees: tessellated quadrics look round, boxes keep their edges
             plotter.add_mesh(mesh, color=rgb, opacity=alpha, smooth_shading=True, split_sharp_edges=True)
-    eye = camera_frustum(desc, 1.0)[0]
-    if not np.all(np.isfinite(lo)):
-        lo, hi = eye - 1, eye + 1
-    centre = 0.5 * (lo + hi)
-    diag = float(np.linalg.norm(hi - lo)) or 1.0
-    _add_lights(pv, plotter, desc, centre, 0.02 * diag)
-    eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
-    lines = [np.array([eye, c]) for c in corners] + [np.array([corners[i], corners[(i + 1) % 4]]) for i in range(4)]
-    for seg in lines:
-        plotter.add_mesh(pv.Line(seg[0], seg[1]), color="white", line_width=2)
+    return lo, hi
+
+
+def _set_view(plotter, eye, view_dir, up, vfov, centre, diag, view):
     plotter.camera.up = tuple(up)
     plotter.camera.clipping_range = (1e-3 * diag, 100 * diag)
     if view == "camera":  # exactly what the scene camera frames (vertical angle, film aspect)
@@ -181,6 +161,33 @@ def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
         plotter.camera.position = tuple(eye - view_dir * 0.35 * diag + up * 0.2 * diag)
         plotter.camera.focal_point = tuple(eye + view_dir * reach)
         plotter.camera.view_angle = min(vfov * 1.2 + 15.0, 110.0)
+
+
+def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
+    """A pyvista Plotter holding the preview (the caller shows or screenshots it).
+
+    view="camera" looks through the scene camera; "overview" from behind it, frustum in sight."""
+    import pyvista as pv
+
+    if off_screen:
+        pv.OFF_SCREEN = True
+    xres, yres = _film_size(desc)
+    if window_size is None:  # the film's aspect, 1024 pixels on the long side
+        k = 1024 / max(xres, yres)
+        window_size = (max(int(xres * k), 64), max(int(yres * k), 64))
+    plotter = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
+    plotter.set_background("black")
+    lo, hi = _add_shapes(pv, plotter, desc)
+    if not np.all(np.isfinite(lo)):  # no geometry: size things around the camera
+        eye = camera_frustum(desc, 1.0)[0]
+        lo, hi = eye - 1, eye + 1
+    centre = 0.5 * (lo + hi)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    _add_lights(pv, plotter, desc, centre, 0.02 * diag)
+    eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
+    for a, b in [(eye, c) for c in corners] + [(corners[i], corners[(i + 1) % 4]) for i in range(4)]:
+        plotter.add_mesh(pv.Line(a, b), color="white", line_width=2)
+    _set_view(plotter, eye, view_dir, up, vfov, centre, diag, view)
     return plotter
 
 
