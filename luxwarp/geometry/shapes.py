@@ -36,9 +36,8 @@ def build_plymesh(shape, base_dir, diagnostics):
     if not name:
         diagnostics.error(shape.loc, 'Shape "plymesh" needs "string filename"; shape ignored')
         return None
-    path = name if os.path.isabs(name) else os.path.join(base_dir or ".", name)
     try:
-        ply = read_ply(path)
+        ply = read_ply(_resolve(base_dir, name))
     except PlyError as e:
         diagnostics.error(loc, f"{e}; shape ignored")
         return None
@@ -50,6 +49,29 @@ def build_plymesh(shape, base_dir, diagnostics):
         normals = vertex_normals(ply.positions, ply.faces, weighted=False)
     levels = ps.find_int("nsubdivlevels", 0)  # plymesh has no `nlevels` alias
     return refine_mesh(shape, diagnostics, ply.positions, ply.faces, normals, ply.uvs, levels)
+
+
+def _resolve(base_dir, name):
+    return name if os.path.isabs(name) else os.path.join(base_dir or ".", name)
+
+
+def build_stlmesh(shape, base_dir, diagnostics):
+    """`stlmesh` (in 0.8's source, undocumented): welded STL triangles, optional recentring."""
+    from .stl import StlError, read_stl
+
+    name = shape.params.find_string("filename")
+    if not name:
+        diagnostics.error(shape.loc, 'Shape "stlmesh" needs "string filename"; shape ignored')
+        return None
+    try:
+        pos, tris = read_stl(_resolve(base_dir, name))
+    except StlError as e:
+        diagnostics.error(_loc(shape, "filename", "string"), f"{e}; shape ignored")
+        return None
+    if shape.params.find_bool("recenter_mesh", False) and len(pos):
+        pos = pos - 0.5 * (pos.min(0) + pos.max(0))  # bounding-box centre to the origin
+    levels = shape.params.find_int("nsubdivlevels", 0)
+    return refine_mesh(shape, diagnostics, pos, tris, None, None, levels)
 
 
 def build_box(shape):
@@ -104,6 +126,8 @@ def build_shape(shape, base_dir, diagnostics) -> list:
         part = build_triangle_mesh(shape, diagnostics)
     elif kind == "plymesh":
         part = build_plymesh(shape, base_dir, diagnostics)
+    elif kind == "stlmesh":
+        part = build_stlmesh(shape, base_dir, diagnostics)
     elif kind == "heightfield":
         part = build_heightfield(shape, diagnostics)
     elif kind == "nurbs":
@@ -129,8 +153,8 @@ def build_shape(shape, base_dir, diagnostics) -> list:
     return [part]
 
 
-SHAPE_TYPES = tuple(sorted(QUADRIC_TYPES | MESH_TYPES | {"plymesh", "heightfield", "nurbs", "torus", "box",
-                                                         "plane"}))
+SHAPE_TYPES = tuple(sorted(QUADRIC_TYPES | MESH_TYPES | {"plymesh", "stlmesh", "heightfield", "nurbs", "torus",
+                                                         "box", "plane"}))
 
 
 def tessellate_part(part, nu: int = 48, nv: int = 24):

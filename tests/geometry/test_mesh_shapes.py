@@ -18,7 +18,7 @@ from luxwarp.scene.description import Shape
 TYPES = {"P": "point", "N": "normal", "indices": "integer", "triindices": "integer", "quadindices": "integer",
          "nu": "integer", "nv": "integer", "uorder": "integer", "vorder": "integer", "nsubdivlevels": "integer",
          "nlevels": "integer", "filename": "string", "smooth": "bool", "displacementmap": "string",
-         "dmsharpboundary": "bool", "dmnormalsmooth": "bool", "p1": "point", "p2": "point"}
+         "dmsharpboundary": "bool", "dmnormalsmooth": "bool", "recenter_mesh": "bool", "p1": "point", "p2": "point"}
 
 
 def make_shape(type_name, transform=None, **kw):
@@ -184,5 +184,35 @@ def test_quadric_part_and_world_area():
 
 
 def test_unknown_shape_warns():
-    parts, d = build("stlmesh", filename="x.stl")
+    parts, d = build("superquadric", radius=1.0)
     assert parts == [] and d.warnings
+
+
+def test_stlmesh_binary_and_ascii(tmp_path):
+    tris = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0], [0, 1, 0]]], np.float32)
+    rec = np.zeros(2, dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    rec["v"] = tris
+    (tmp_path / "b.stl").write_bytes(b"solid but binary".ljust(80) + np.uint32(2).tobytes() + rec.tobytes())
+    text = "solid t\n" + "".join(
+        "facet normal 0 0 1\nouter loop\n" + "".join(f"vertex {x} {y} {z}\n" for x, y, z in t)
+        + "endloop\nendfacet\n" for t in tris) + "endsolid t\n"
+    (tmp_path / "a.stl").write_text(text)
+    for name in ("b.stl", "a.stl"):
+        (m,), d = build("stlmesh", base_dir=str(tmp_path), filename=name)
+        assert len(m.positions) == 4 and m.triangle_count == 2  # corners welded
+        p = m.positions[m.indices].astype(float)
+        np.testing.assert_allclose(p, tris)
+    (m,), _ = build("stlmesh", base_dir=str(tmp_path), filename="b.stl", recenter_mesh=True)
+    np.testing.assert_allclose(m.positions.min(0) + m.positions.max(0), 0.0)
+    (tmp_path / "bad.stl").write_bytes(b"\x00" * 90)
+    parts, d = build("stlmesh", base_dir=str(tmp_path), filename="bad.stl")
+    assert parts == [] and "bad.stl" in d.errors[0].message
+
+
+def test_nurbs_parameter_subrange():
+    corners = np.array([[0, 0, 0], [2, 0, 0], [0, 3, 0], [2, 3, 0]], float)
+    (m,), d = build("nurbs", nu=2, uorder=2, uknots=[0, 0, 1, 1], nv=2, vorder=2, vknots=[0, 0, 1, 1],
+                    P=corners, u0=0.25, u1=0.75, v1=0.5)
+    np.testing.assert_allclose([m.uvs[:, 0].min(), m.uvs[:, 0].max(), m.uvs[:, 1].max()], [0.25, 0.75, 0.5])
+    np.testing.assert_allclose(m.positions.min(0), [0.5, 0, 0], atol=1e-6)
+    np.testing.assert_allclose(m.positions.max(0), [1.5, 1.5, 0], atol=1e-6)
