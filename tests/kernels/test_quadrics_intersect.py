@@ -255,3 +255,20 @@ def test_nearly_axial_ray_in_a_long_cylinder(device):
     tuv, nrm = trace(device, qd, [[0, 0, 0]], [d])
     assert tuv[0, 0] == pytest.approx(1.0 / d[0], rel=1e-4)
     np.testing.assert_allclose(nrm[0], [1, 0, 0], atol=1e-5)
+
+
+@pytest.mark.parametrize("kind,p", CASES[:4], ids=[f"{k}{i}" for i, (k, _) in enumerate(CASES[:4])])
+def test_unnormalised_directions(device, kind, p):
+    # instance transforms hand over object-space rays whose d is not unit length: t scales by 1/|d|
+    rng = np.random.default_rng(11)
+    o = rng.uniform(-3, 3, (200, 3))
+    d = rng.uniform(-0.5, 0.5, (200, 3)) - o
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    qd = quadric(kind, **p)
+    t1, _ = trace(device, qd, o, d)
+    t2, _ = trace(device, qd, o, d * 3.7, tmin=1e-4 / 3.7)
+    hit = t1[:, 0] >= 0
+    assert hit.sum() > 20
+    assert np.array_equal(hit, t2[:, 0] >= 0)
+    np.testing.assert_allclose(t2[hit, 0] * 3.7, t1[hit, 0], rtol=1e-5)
+    np.testing.assert_allclose(t2[hit, 1:], t1[hit, 1:], atol=1e-5)
