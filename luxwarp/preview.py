@@ -4,7 +4,8 @@ In: a SceneDescription. Out: a window, or a PNG when `screenshot` is given
 (offscreen, no display needed). Every shape is tessellated in world space
 (instances expanded) and coloured by its material's constant base colour
 (textured: grey); area-light shapes are drawn emissive yellow, other lights as
-glyphs (point: sphere, spot: cone, distant/sun: arrow), plus the camera frustum.
+glyphs (point: sphere, spot: cone, distant/sun: arrow), plus the camera frustum,
+portals (cyan wireframe) and volume regions (outlined boxes).
 """
 
 from __future__ import annotations
@@ -103,6 +104,25 @@ def camera_frustum(desc, depth):
     return eye, corners, view / np.linalg.norm(view), up / np.linalg.norm(up), math.degrees(2 * math.atan(sy))
 
 
+def _add_helpers(pv, plotter, desc):
+    """Portal shapes (cyan wireframe) and `Volume` regions (their p0-p1 boxes, outlined)."""
+    from .geometry.shapes import build_shape, tessellate_part
+    from .lxs.errors import Diagnostics
+
+    for sh in desc.portals:
+        for part in build_shape(sh, desc.base_dir, Diagnostics()):
+            pos, tri = tessellate_part(part, 24, 12)
+            m = sh.world_from_object
+            mesh = _poly(pv, np.asarray(pos, float) @ m[:3, :3].T + m[:3, 3], np.asarray(tri))
+            plotter.add_mesh(mesh, color="cyan", style="wireframe", opacity=0.6)
+    for vol in desc.volumes:
+        p0 = vol.params.find_point("p0", np.zeros(3))
+        p1 = vol.params.find_point("p1", np.ones(3))
+        box = pv.Box(bounds=(p0[0], p1[0], p0[1], p1[1], p0[2], p1[2]))
+        m = np.asarray(vol.world_from_volume, float)
+        plotter.add_mesh(box.transform(m, inplace=False), color="lightblue", style="wireframe", opacity=0.5)
+
+
 def _add_lights(pv, plotter, desc, centre, size):
     for light in desc.lights:
         m = light.world_from_light
@@ -184,6 +204,7 @@ def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
     centre = 0.5 * (lo + hi)
     diag = float(np.linalg.norm(hi - lo)) or 1.0
     _add_lights(pv, plotter, desc, centre, 0.02 * diag)
+    _add_helpers(pv, plotter, desc)
     eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
     for a, b in [(eye, c) for c in corners] + [(corners[i], corners[(i + 1) % 4]) for i in range(4)]:
         plotter.add_mesh(pv.Line(a, b), color="white", line_width=2)
