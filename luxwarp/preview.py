@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 
-from .geometry.quadrics_host import Quadric
 from .geometry.textures_host import constant_color
 
 DEFAULT_GREY = (0.9, 0.9, 0.9)  # LuxRender's default matte Kd
