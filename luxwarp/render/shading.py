@@ -108,6 +108,10 @@ def build_shading(description, geometry, accel, device, diagnostics, groups=None
     from luxwarp.kernels.spectrum import make_spectrum_tables
 
     groups = list(groups or description.light_groups or ["default"])
+    max_groups = 8  # kernels.integrators.MAX_GROUPS (a fixed-size accumulator per thread)
+    if len(groups) > max_groups:
+        diagnostics.warning(None, f"{len(groups)} light groups: luxwarp keeps {max_groups}; lights of "
+                                  f"groups after \"{groups[max_groups - 1]}\" are added to it")
     spd = SpdTable()
     mb = MaterialBuilder(spd, diagnostics)
     shape_material = np.array([mb.row(s.material) for s in geometry.shapes] or [0], np.int32)
