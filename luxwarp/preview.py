@@ -87,20 +87,47 @@ def _film_size(desc):
     return max(xres, 1), max(yres, 1)
 
 
-def camera_frustum(desc, depth):
-    """(eye, 4 far corners, view dir, up, vertical fov degrees) from the Camera entity."""
-    m = desc.camera.world_from_camera if desc.camera is not None else np.eye(4)
-    fov = desc.camera.params.find_float("fov", 90.0) if desc.camera is not None else 90.0
+def _screen_window(desc):
+    """(x0, x1, y0, y1): `screenwindow`, else LuxRender's default (the shorter side spans [-1, 1])."""
+    sw = desc.camera.params.find_floats("screenwindow") if desc.camera is not None else None
+    if sw is not None and len(sw) == 4:
+        return tuple(float(v) for v in sw)
     xres, yres = _film_size(desc)
     aspect = xres / yres
-    t = math.tan(math.radians(fov) / 2)
-    sx, sy = (t * aspect, t) if aspect >= 1 else (t, t / aspect)  # fov spans the shorter side
-    corners_cam = np.array([[-sx, -sy, 1], [sx, -sy, 1], [sx, sy, 1], [-sx, sy, 1]]) * depth
+    return (-aspect, aspect, -1.0, 1.0) if aspect >= 1 else (-1.0, 1.0, -1.0 / aspect, 1.0 / aspect)
+
+
+def camera_frustum(desc, depth):
+    """(eye, 4 far corners, view dir, up, vertical fov degrees) from the Camera entity.
+
+    Perspective: the screen window scaled by tan(fov/2) (fov spans the shorter side);
+    orthographic: the screen window itself, at distance `depth` (vertical fov 0)."""
+    m = desc.camera.world_from_camera if desc.camera is not None else np.eye(4)
+    ortho = desc.camera is not None and desc.camera.type == "orthographic"
+    fov = desc.camera.params.find_float("fov", 90.0) if desc.camera is not None else 90.0
+    x0, x1, y0, y1 = _screen_window(desc)
+    t = 1.0 if ortho else math.tan(math.radians(fov) / 2)
+    corners_cam = np.array([[x0 * t, y0 * t, 1], [x1 * t, y0 * t, 1], [x1 * t, y1 * t, 1], [x0 * t, y1 * t, 1]])
+    if ortho:
+        corners_cam[:, 2] = depth  # the box keeps the window's size at every depth
+    else:
+        corners_cam *= depth
     eye = m[:3, 3]
     corners = corners_cam @ m[:3, :3].T + eye
     view = m[:3, :3] @ [0, 0, 1.0]
     up = m[:3, :3] @ [0, 1.0, 0]
-    return eye, corners, view / np.linalg.norm(view), up / np.linalg.norm(up), math.degrees(2 * math.atan(sy))
+    vfov = 0.0 if ortho else math.degrees(2 * math.atan(0.5 * (y1 - y0) * t))
+    return eye, corners, view / np.linalg.norm(view), up / np.linalg.norm(up), vfov
+
+
+def _frustum_segments(desc, depth):
+    """Line segments of the camera frustum (orthographic: a box from the image plane)."""
+    eye, corners, view, _, vfov = camera_frustum(desc, depth)
+    near = corners - view * depth if vfov == 0.0 else [eye] * 4
+    ring = [(corners[i], corners[(i + 1) % 4]) for i in range(4)]
+    if vfov == 0.0:
+        ring += [(near[i], near[(i + 1) % 4]) for i in range(4)]
+    return [(near[i], corners[i]) for i in range(4)] + ring
 
 
 def _add_helpers(pv, plotter, desc):
@@ -137,7 +164,7 @@ def _add_lights(pv, plotter, desc, centre, size):
             ang = ps.find_float("coneangle", 30.0)
             h = 3 * size
             plotter.add_mesh(pv.Cone(center=fr + 0.5 * h * d / (np.linalg.norm(d) or 1), direction=-d,
-                                     height=h, radius=h * math.tan(math.radians(min(ang, 80.0)))),
+                                     height=h, radius=h * math.tan(math.radians(min(ang, 80.0))), resolution=24),
                              color=AREA_YELLOW, lighting=False)
         elif light.type in ("distant", "sun", "sunsky"):
             if light.type == "distant":
@@ -204,9 +231,13 @@ def build_plotter(desc, off_screen=False, window_size=None, view="camera"):
     diag = float(np.linalg.norm(hi - lo)) or 1.0
     _add_lights(pv, plotter, desc, centre, 0.02 * diag)
     _add_helpers(pv, plotter, desc)
-    eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
-    for a, b in [(eye, c) for c in corners] + [(corners[i], corners[(i + 1) % 4]) for i in range(4)]:
+    for a, b in _frustum_segments(desc, 0.15 * diag):
         plotter.add_mesh(pv.Line(a, b), color="white", line_width=2)
+    eye, corners, view_dir, up, vfov = camera_frustum(desc, 0.15 * diag)
+    if vfov == 0.0:  # orthographic: a parallel view of the screen window
+        plotter.camera.parallel_projection = True
+        plotter.camera.parallel_scale = 0.5 * float(np.linalg.norm(corners[3] - corners[0]))
+        vfov = 30.0
     _set_view(plotter, eye, view_dir, up, vfov, centre, diag, view)
     return plotter
 

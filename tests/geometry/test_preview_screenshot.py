@@ -108,3 +108,17 @@ def test_screenshot(tmp_path):
     assert over["red"] > 500 and over["blue"] > 100 and over["yellow"] > 200 and over["white"] > 200
     # looking through the camera, the sphere at the look-at point fills more of the frame
     assert counts["camera"]["red"] > 2 * over["red"]
+
+
+def test_orthographic_frustum_is_a_box():
+    from luxwarp.preview import _frustum_segments, camera_frustum
+
+    desc = load_string(SCENE.replace('Camera "perspective" "float fov" [40]',
+                                     'Camera "orthographic" "float screenwindow" [-2 2 -1 1]'))
+    eye, corners, view, up, vfov = camera_frustum(desc, 3.0)
+    assert vfov == 0.0
+    width = np.linalg.norm(corners[1] - corners[0])
+    height = np.linalg.norm(corners[2] - corners[1])
+    assert (width, height) == (pytest.approx(4.0), pytest.approx(2.0))
+    np.testing.assert_allclose((corners - eye) @ view, 3.0)
+    assert len(_frustum_segments(desc, 3.0)) == 12
