@@ -129,3 +129,20 @@ def test_bounds_contain_surface_tightly(kind, p):
     assert pos[:, 2].min() == pytest.approx(lo[2], abs=1e-5) and pos[:, 2].max() == pytest.approx(hi[2], abs=1e-5)
     kinds, params = pack_quadrics([qd, qd])
     assert kinds.tolist() == [qd.kind] * 2 and params.shape == (2, 8) and params.dtype == np.float32
+
+
+def test_module_compiles_for_cuda(tmp_path):
+    """CI has no GPU: compile the quadric kernels to PTX for sm_90 ahead of time, so a
+    CUDA-only code-generation error cannot hide behind the cpu runs."""
+    if not hasattr(wp, "compile_aot_module"):
+        pytest.skip("this Warp has no ahead-of-time compilation")
+    from luxwarp.kernels import quadrics as kq
+
+    try:
+        out = wp.compile_aot_module(kq, arch=90, module_dir=str(tmp_path), use_ptx=True)
+    except RuntimeError as e:
+        if "NVRTC" in str(e) or "nvrtc" in str(e):
+            pytest.skip(f"no NVRTC here: {e}")
+        raise
+    ptx = [p for p in out if str(p).endswith(".ptx")]
+    assert ptx and "intersect_quadrics_batch" in ptx[0].read_text()
