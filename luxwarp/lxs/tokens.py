@@ -75,9 +75,59 @@ def fast_numbers(span: bytes):
         if not any(m in span for m in _FLOAT_MARKS):
             # integer runs (mesh indices) parse ~8x faster than floats
             return np.fromstring(span, dtype=np.int64, sep=" ").astype(np.float64)
+        if b"e" not in span and b"E" not in span:
+            values = _fixed_point(span)
+            if values is not None:
+                return values
         return np.fromstring(span, dtype=np.float64, sep=" ")
     except ValueError:  # e.g. "1-2" or a lone "-": let the exact path decide
         return None
+
+
+_WS = np.zeros(256, dtype=bool)
+_WS[[32, 9, 10, 13]] = True
+
+
+def _negative_zeros(arr, dots, values, which) -> None:
+    """Give "-0.000" its sign back (integers have no negative zero): walk left from
+    each zero's dot over its '0's to see whether a '-' starts it."""
+    depth = 1
+    while len(dots):
+        pos = dots - depth
+        ok = pos >= 0
+        dots, which, pos = dots[ok], which[ok], pos[ok]
+        c = arr[pos]
+        values[which[c == 45]] = -0.0
+        keep = c == 48
+        dots, which = dots[keep], which[keep]
+        depth += 1
+
+
+def _fixed_point(span: bytes):
+    """Numbers that all have the same count k of decimals ("%f" exports): read them
+    as integers without their dots, then divide by 10^k -- exact (one correctly
+    rounded division of integers below 2^53), and ~3x faster than float parsing.
+    None when the span is not of that form."""
+    first = span.find(b".")
+    k = 0
+    while first + 1 + k < len(span) and 48 <= span[first + 1 + k] <= 57:
+        k += 1
+    if not 1 <= k <= 15:
+        return None
+    arr = np.frombuffer(span + b" ", dtype=np.uint8)
+    dots = np.flatnonzero(arr == 46)
+    ints = np.fromstring(span.replace(b".", b""), dtype=np.int64, sep=" ")
+    if len(ints) != len(dots) or (len(ints) and max(ints.max(), -ints.min()) >= 2 ** 53):
+        return None  # some number has no dot (or two), or too many digits to be exact
+    # every token holds exactly one dot, k characters before its end (they are digits:
+    # the integer parse above rejected anything else inside a token)
+    ws = _WS[arr]
+    ends = np.flatnonzero(~ws[:-1] & ws[1:])  # last character of each token
+    if len(ends) != len(dots) or not ((ends - dots) == k).all() or not (dots[1:] > ends[:-1]).all():
+        return None
+    values = ints / float(10 ** k)
+    _negative_zeros(arr, dots[ints == 0], values, np.flatnonzero(ints == 0))
+    return values
 
 
 def tokenize(data: bytes, path: str, diagnostics: Diagnostics):

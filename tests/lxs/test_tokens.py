@@ -112,3 +112,29 @@ def test_non_utf8_strings_are_read_as_latin1():
 def test_array_token_is_located_at_its_bracket():
     ts = toks('"point P"\n  [0 0 0\n 1 1 1] X')
     assert (ts[1].loc.line, ts[1].loc.col) == (2, 3) and (ts[2].loc.line, ts[2].loc.col) == (3, 9)
+
+
+@pytest.mark.parametrize("fmt", ["%f", "%.3f", "%.1f", "%.12f", "%g", "%.17g", "%d"])
+def test_fast_paths_equal_strtod_bit_for_bit(fmt):
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(5000) * 10.0 ** rng.integers(-4, 7, 5000)
+    x[:10] = [0.0, -0.0, -1e-9, 1e-9, 0.5, -0.5, 1.0, -1.0, 123456.0, -2.0]
+    text = (" \n\t".join(fmt % v for v in x)).encode()
+    (tok,) = toks(b"[" + text + b"]")
+    want = np.array([float(w) for w in text.split()])
+    assert tok.kind is ARRAY and np.array_equal(tok.value, want)
+    assert np.array_equal(np.signbit(tok.value), np.signbit(want))
+
+
+@pytest.mark.parametrize("text", ["1.50 2.5", "-0.000 0.000 -0.000", "1. 2.", "7 .5 -.25", "+1.5 -2.5"])
+def test_mixed_decimal_counts(text):
+    (tok,) = toks("[" + text + "]")
+    want = [float(w) for w in text.split()]
+    assert tok.kind is ARRAY and np.array_equal(tok.value, want)
+    assert np.array_equal(np.signbit(tok.value), np.signbit(want))
+
+
+@pytest.mark.parametrize("text", ["1.5 2.5.", "1.5.5 2", "1.5-2.5", "1.5 - 2"])
+def test_malformed_numbers_take_the_exact_path(text):
+    kinds = [t.kind for t in toks("[" + text + "]")]
+    assert kinds[0] is LBRACKET and ARRAY not in kinds
