@@ -232,6 +232,41 @@ def quadric_normal(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp
 
 
 @wp.func
+def quadric_dpdu(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp.vec3) -> wp.vec3:
+    """dp/du in object space (u = phi/phimax); the disk carries LuxRender's extra phimax/2pi."""
+    phimax = quadric_phimax(kind, params, q)
+    t = wp.vec3(-phimax * p_obj[1], phimax * p_obj[0], 0.0)
+    if kind == QUADRIC_DISK:
+        t = t * (phimax / TWO_PI)
+    return t
+
+
+@wp.func
+def quadric_dpdv(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp.vec3) -> wp.vec3:
+    """dp/dv in object space, from LuxRender's v of each kind (see quadric_v)."""
+    rho = wp.max(wp.sqrt(p_obj[0] * p_obj[0] + p_obj[1] * p_obj[1]), 1.0e-12)
+    e = wp.vec3(p_obj[0] / rho, p_obj[1] / rho, 0.0)  # unit radial direction
+    z = p_obj[2]
+    if kind == QUADRIC_SPHERE or kind == QUADRIC_LENSCOMPONENT:
+        return (params[q, 5] - params[q, 4]) * (z * e - wp.vec3(0.0, 0.0, rho))
+    if kind == QUADRIC_CYLINDER:
+        return wp.vec3(0.0, 0.0, params[q, 2] - params[q, 1])
+    if kind == QUADRIC_DISK:
+        return -(params[q, 1] - params[q, 2]) * e
+    if kind == QUADRIC_CONE:
+        return wp.vec3(-params[q, 0] * e[0], -params[q, 0] * e[1], params[q, 1])
+    dz = float(0.0)
+    dq = float(0.0)  # d(rho^2)/dz
+    if kind == QUADRIC_PARABOLOID:
+        dz = params[q, 2] - params[q, 1]
+        dq = params[q, 0] * params[q, 0] / params[q, 2]
+    else:
+        dz = params[q, 4] - params[q, 3]
+        dq = 2.0 * params[q, 0] * z + params[q, 1]
+    return dz * (dq / (2.0 * rho) * e + wp.vec3(0.0, 0.0, 1.0))
+
+
+@wp.func
 def hyperboloid_density(params: wp.array2d(dtype=float), q: int, z: float) -> float:
     """dA / (dz dphi) of x^2+y^2 = Q(z): sqrt(Q + Q'^2/4)."""
     qz = (params[q, 0] * z + params[q, 1]) * z + params[q, 2]
@@ -384,3 +419,13 @@ def sample_quadrics_batch(kinds: wp.array(dtype=int), params: wp.array2d(dtype=f
     out_uvpdf[i] = wp.vec3(s.u, s.v, s.pdf_area)
     if i == 0:
         out_area[0] = quadric_area(kinds[q], params, q)
+
+
+@wp.kernel
+def quadric_partials_batch(kinds: wp.array(dtype=int), params: wp.array2d(dtype=float), q: int,
+                           points: wp.array(dtype=wp.vec3), out_dpdu: wp.array(dtype=wp.vec3),
+                           out_dpdv: wp.array(dtype=wp.vec3)):
+    """dp/du and dp/dv of quadric q at object-space surface points."""
+    i = wp.tid()
+    out_dpdu[i] = quadric_dpdu(kinds[q], params, q, points[i])
+    out_dpdv[i] = quadric_dpdv(kinds[q], params, q, points[i])

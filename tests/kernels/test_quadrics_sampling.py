@@ -146,3 +146,28 @@ def test_module_compiles_for_cuda(tmp_path):
         raise
     ptx = [p for p in out if str(p).endswith(".ptx")]
     assert ptx and "intersect_quadrics_batch" in ptx[0].read_text()
+
+
+@pytest.mark.parametrize("kind,p", CASES, ids=IDS)
+def test_partials_match_the_parameterisation(device, kind, p):
+    from luxwarp.kernels import quadrics as kq
+
+    qd = quadric(kind, **p)
+    rng = np.random.default_rng(2)
+    u = rng.uniform(0.05, 0.95, 64)
+    v = rng.uniform(0.1, 0.9, 64) * (qd.params[2] / qd.params[1] if kind == "cone" else 1.0)
+    pts = quadric_points(qd, u, v)
+    h = 1e-5
+    num_u = (quadric_points(qd, u + h, v) - quadric_points(qd, u - h, v)) / (2 * h)
+    num_v = (quadric_points(qd, u, v + h) - quadric_points(qd, u, v - h)) / (2 * h)
+    if kind == "disk":
+        num_u *= qd.params[3] / (2 * math.pi)  # LuxRender's extra phimax/2pi on the disk
+    out = [wp.zeros(64, dtype=wp.vec3, device=device) for _ in range(2)]
+    wp.launch(kq.quadric_partials_batch, dim=64, device=device,
+              inputs=[wp.array([qd.kind], dtype=int, device=device),
+                      wp.array(qd.params[None, :], dtype=float, device=device), 0,
+                      wp.array(pts.astype(np.float32), dtype=wp.vec3, device=device), out[0], out[1]])
+    dpdu, dpdv = (o.numpy().astype(float) for o in out)
+    ok = np.linalg.norm(pts[:, :2], axis=1) > 0.05  # away from the axis (paraboloid/cone apex)
+    np.testing.assert_allclose(dpdu[ok], num_u[ok], rtol=2e-3, atol=2e-3)
+    np.testing.assert_allclose(dpdv[ok], num_v[ok], rtol=2e-3, atol=2e-3)
