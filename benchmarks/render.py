@@ -133,15 +133,22 @@ for name, rgb, emitter in quads:
         shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": %(light)r}}
     scene[name] = shape
 scene = mi.load_dict(scene)
-img = mi.render(scene, spp=int(spp)); dr.eval(img); dr.sync_thread()  # compile + warm up
+# a few million paths per call: one 1024x1024x256 call would need GBs of per-lane state
+spp = int(spp)
+chunk = max(1, min(spp, (1 << 24) // (int(width) * int(height))))
+img = mi.render(scene, spp=chunk); dr.eval(img); dr.sync_thread()  # JIT compile + warm up
 best = None
-for _ in range(3):
+for _ in range(2):
     t = time.perf_counter()
-    img = mi.render(scene, spp=int(spp), seed=1)
-    dr.eval(img); dr.sync_thread()
+    done, seed = 0, 1
+    while done < spp:
+        n = min(chunk, spp - done)
+        img = mi.render(scene, spp=n, seed=seed)
+        dr.eval(img); dr.sync_thread()
+        done, seed = done + n, seed + 1
     dt = time.perf_counter() - t
     best = dt if best is None else min(best, dt)
-print(json.dumps({"seconds": best, "samples": int(width) * int(height) * int(spp)}))
+print(json.dumps({"seconds": best, "samples": int(width) * int(height) * spp}))
 ''' % {"fov": FOV, "eye": EYE, "target": TARGET, "up": UP, "light": LIGHT_L}
 
 
@@ -275,7 +282,11 @@ def main(argv=None):
 
     from luxwarp.render import driver
 
-    device = driver.resolve_device(args.device)
+    try:
+        device = driver.resolve_device(args.device)
+    except RuntimeError as exc:  # --device cuda without a GPU
+        print(json.dumps({"error": str(exc)}) if args.json else f"error: {exc}")
+        return 2
     gpu = not device.startswith("cpu")
     res = args.resolution or (1024 if gpu else 256)
     spp = args.spp or (256 if gpu else 16)
