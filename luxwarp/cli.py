@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 
 class UsageError(Exception):
@@ -72,6 +73,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("luxwarp: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `--dump | head`: stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as exc:  # noqa: BLE001 - the last line of defence: no tracebacks for users
         if args.verbose:
             import traceback
@@ -89,6 +95,7 @@ def run(args) -> int:
     if args.screenshot and not args.preview:
         raise UsageError("--screenshot needs --preview")
     diagnostics = Diagnostics()
+    started = time.perf_counter()
     try:
         worlds = load_all(args.scene, diagnostics)
     except SceneError as exc:
@@ -97,6 +104,9 @@ def run(args) -> int:
         print(f"{args.scene}: {n} error{'s' if n != 1 else ''}", file=sys.stderr)
         return 1
     report(diagnostics.items, args.quiet)
+    if args.verbose:
+        print(f"luxwarp: loaded {len(worlds)} world block{'s' if len(worlds) != 1 else ''} in "
+              f"{time.perf_counter() - started:.2f} s", file=sys.stderr)
     if args.dump:
         from .scene.dump import dump_description
 
