@@ -36,7 +36,7 @@ def test_check_cornell_box_as_a_module():
 @pytest.mark.parametrize("scene", SCENES, ids=lambda p: p.name)
 def test_every_shipped_scene_checks_clean(scene, capsys):
     assert main([str(scene), "--check"]) == 0
-    assert "error" not in capsys.readouterr().err
+    assert ": error: " not in capsys.readouterr().err
 
 
 def test_errors_are_compiler_style_and_exit_1(tmp_path, capsys):

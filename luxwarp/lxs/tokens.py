@@ -134,6 +134,9 @@ def tokenize(data: bytes, path: str, diagnostics: Diagnostics):
     """Yield the tokens of one file's bytes, ending with an EOF token."""
     pos, n = 0, len(data)
     line, line_start = 1, 0
+    if data.startswith(b"\xef\xbb\xbf"):  # LuxRender warns about each byte as an illegal character
+        diagnostics.warning(FileLoc(path, 1, 1), "UTF-8 byte-order mark skipped")
+        pos = line_start = 3
     illegal = 0
     skip, start_of = _SKIP.match, _START.get
     while True:

@@ -138,3 +138,10 @@ def test_mixed_decimal_counts(text):
 def test_malformed_numbers_take_the_exact_path(text):
     kinds = [t.kind for t in toks("[" + text + "]")]
     assert kinds[0] is LBRACKET and ARRAY not in kinds
+
+
+def test_byte_order_mark_is_skipped_with_one_warning():
+    d = Diagnostics()
+    ts = toks(b"\xef\xbb\xbfWorldBegin", d)
+    assert [(t.kind, t.value, t.loc.col) for t in ts] == [(IDENT, "WorldBegin", 1)]
+    assert [w.message for w in d.warnings] == ["UTF-8 byte-order mark skipped"]
