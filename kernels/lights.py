@@ -50,6 +50,7 @@ class LightTable:
     eprim_p2: wp.array(dtype=wp.vec3)
     eprim_flip: wp.array(dtype=float)  # -1: emitting side is opposite cross(p1-p0, p2-p0)
     eprim_q: wp.array(dtype=int)  # quadric index in SceneShading
+    eprim_sphere: wp.array(dtype=wp.vec4)  # full spheres (similarity transform): world centre, radius; r 0 = no
     env: wp.array(dtype=int)  # lights an escaping ray can see (infinite, distant with a cone)
     env_count: int
 
@@ -140,6 +141,30 @@ def sample_area_point(lights: LightTable, sc: SceneShading, l: int, u0: float, u
 
 
 @wp.func
+def sample_sphere_cone(lights: LightTable, k: int, p: wp.vec3, le: wp.vec4, u1: float,
+                       u2: float) -> LightSample:
+    """A full sphere seen from outside: uniform in the cone it subtends (0.8's
+    sphere sampling), pdf 1 / (2 pi (1 - cos theta_max)); the point is where the
+    direction meets the sphere."""
+    ls = LightSample()
+    sph = lights.eprim_sphere[k]
+    c = wp.vec3(sph[0], sph[1], sph[2])
+    r = sph[3]
+    dc = c - p
+    d2 = wp.dot(dc, dc)
+    cos_max = wp.sqrt(wp.max(0.0, 1.0 - r * r / d2))
+    ls.wi = cone_direction(dc / wp.sqrt(d2), cos_max, u1, u2)
+    b = wp.dot(dc, ls.wi)
+    ls.dist = b - wp.sqrt(wp.max(0.0, r * r - (d2 - b * b)))
+    n = (p + ls.wi * ls.dist - c) / r * lights.eprim_flip[k]
+    if -wp.dot(n, ls.wi) <= 0.0:  # only the outside can be seen: an inward emitter is dark
+        return ls
+    ls.value = le * (TWO_PI * (1.0 - cos_max))
+    ls.valid = 1
+    return ls
+
+
+@wp.func
 def sample_light(lights: LightTable, sc: SceneShading, spectra: SpectrumTables, l: int,
                  p: wp.vec3, lam: wp.vec4, u0: float, u1: float, u2: float) -> LightSample:
     ls = LightSample()
@@ -166,6 +191,12 @@ def sample_light(lights: LightTable, sc: SceneShading, spectra: SpectrumTables, 
         ls.wi = wp.vec3(r * wp.cos(TWO_PI * u2), r * wp.sin(TWO_PI * u2), z)
         ls.value = le * FOUR_PI
     else:
+        k = lights.prim_start[l]
+        sph = lights.eprim_sphere[k]
+        if lights.prim_count[l] == 1 and sph[3] > 0.0:
+            dp = p - wp.vec3(sph[0], sph[1], sph[2])
+            if wp.dot(dp, dp) > 1.0001 * sph[3] * sph[3]:
+                return sample_sphere_cone(lights, k, p, le, u1, u2)
         ap = sample_area_point(lights, sc, l, u0, u1, u2)
         d = ap.p - p
         d2 = wp.dot(d, d)

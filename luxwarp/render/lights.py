@@ -146,9 +146,11 @@ class LightBuilder:
                       gain * SKY_LUMINANCE, light.light_group)
 
     # -- AreaLightSource on a shape -------------------------------------------------------
-    def add_area(self, shape, shape_id, triangles, quadrics, quadric_areas):
+    def add_area(self, shape, shape_id, triangles, quadrics, quadric_areas, spheres=None):
         """triangles: (k, 3, 3) world vertices of the shape; quadrics: global quadric
-        indices; quadric_areas: their world areas. Returns the light index or None."""
+        indices; quadric_areas: their world areas; spheres: per quadric (centre, radius)
+        of a full sphere under a similarity transform, else None (cone sampling).
+        Returns the light index or None."""
         al = shape.area_light
         flip = -1.0 if shape.reverse_orientation else 1.0
         start = len(self.eprims)
@@ -156,9 +158,9 @@ class LightBuilder:
         for tri in triangles:
             areas.append(0.5 * float(np.linalg.norm(np.cross(tri[1] - tri[0], tri[2] - tri[0]))))
             self.eprims.append(dict(kind=0, p=tri, flip=flip, q=0))
-        for q, a in zip(quadrics, quadric_areas):
+        for q, a, sph in zip(quadrics, quadric_areas, spheres or [None] * len(quadrics)):
             areas.append(float(a))
-            self.eprims.append(dict(kind=1, p=np.zeros((3, 3)), flip=None, q=int(q)))
+            self.eprims.append(dict(kind=1, p=np.zeros((3, 3)), flip=None, q=int(q), sphere=sph))
         area = float(sum(areas))
         if not areas or area <= 0.0:
             del self.eprims[start:]
@@ -221,6 +223,8 @@ class LightBuilder:
         t.eprim_flip = arr([e["flip"] if e["kind"] == 0 else quadric_flip[e["q"]] for e in ep],
                            float, np.float32, 1.0)
         t.eprim_q = arr([e["q"] for e in ep], int, np.int32, 0)
+        t.eprim_sphere = arr([np.append(e["sphere"][0], e["sphere"][1]) if e.get("sphere") is not None
+                              else np.zeros(4) for e in ep], wp.vec4, np.float32, np.zeros(4))
         env = [i for i, r in enumerate(rows) if r["kind"] == INFINITE
                or (r["kind"] == DISTANT and r["cone"][0] < 1.0)]
         t.env = arr(env, int, np.int32, 0)

@@ -70,6 +70,23 @@ def _quadric_world_area(q) -> float:
     return float(exact * world / obj) if obj > 0 else 0.0
 
 
+def _full_sphere(q):
+    """(world centre, world radius) of an unclipped sphere under a similarity
+    transform (light sampling by cone from outside), else None."""
+    from luxwarp.geometry.quadrics_host import QUADRIC_SPHERE
+
+    p = np.asarray(q.params, np.float64)
+    if int(q.kind) != int(QUADRIC_SPHERE) or p[1] > -p[0] * 0.99999 or p[2] < p[0] * 0.99999 \
+            or p[3] < 2 * np.pi * 0.99999:
+        return None
+    m = np.asarray(q.world_from_object, np.float64)
+    g = m[:3, :3].T @ m[:3, :3]
+    s2 = np.trace(g) / 3.0
+    if np.abs(g - s2 * np.eye(3)).max() > 1e-6 * s2:
+        return None
+    return m[:3, 3].copy(), float(np.sqrt(s2) * p[0])
+
+
 def build_lights(description, geometry, spd, groups, diagnostics):
     lb = LightBuilder(spd, groups, diagnostics)
     for light in description.lights:
@@ -90,7 +107,8 @@ def build_lights(description, geometry, spd, groups, diagnostics):
             sel = np.nonzero(mesh.tri_shape == sid)[0]
             tris = np.asarray(mesh.positions, np.float64)[mesh.indices[sel]]
         qs = [i for i, q in enumerate(geometry.quadrics) if q.shape == sid]
-        light = lb.add_area(shape, sid, tris, qs, [_quadric_world_area(geometry.quadrics[i]) for i in qs])
+        light = lb.add_area(shape, sid, tris, qs, [_quadric_world_area(geometry.quadrics[i]) for i in qs],
+                            [_full_sphere(geometry.quadrics[i]) for i in qs])
         if light is not None:
             shape_light[sid] = light
     return lb, shape_light

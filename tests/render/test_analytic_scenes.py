@@ -151,3 +151,23 @@ WorldEnd
 """, tmp_path, device, width=4, height=4, spp=64)
     # the disk's normal is +z (towards the camera) unless reversed
     assert mean_xyz(img)[1] == (0.0 if reverse else pytest.approx(1.0, rel=1e-2))
+
+
+@pytest.mark.parametrize("phimax", [360.0, 359.99])
+def test_plane_under_sphere_light(tmp_path, device, phimax):
+    """A sphere of radiance Le (radius r, centre at height D) over a point of the plane
+    gives E = pi Le (r/D)^2, so the diffuse radiance is Kd Le (r/D)^2. Full spheres are
+    sampled by cone, clipped ones by area: the same answer."""
+    r, d = 0.5, 2.0
+    img, _, _ = render_text(f"""LookAt 3 0 0.5  0 0 0  0 0 1
+Camera "perspective" "float fov" [0.5]
+WorldBegin
+AttributeBegin
+Translate 0 0 {d}
+AreaLightSource "area" "color L" [1 1 1] "float power" [0]
+Shape "sphere" "float radius" [{r}] "float phimax" [{phimax}]
+AttributeEnd
+{PLANE}WorldEnd
+""", tmp_path, device, width=8, height=8, spp=256 if phimax == 360.0 else 1024)
+    # ~ -0.7 % from the off-axis plane points the pixels see; area sampling: ~0.6 % noise
+    np.testing.assert_allclose(mean_xyz(img), product_xyz(E, KD) * (r / d) ** 2, rtol=0.025)
