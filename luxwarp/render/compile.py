@@ -362,9 +362,9 @@ def resume_from_flm(scene, diagnostics) -> int:
     return int(round(float(film.counts.max()) / max(1, scene.samples_per_pass)))
 
 
-def write_images(scene) -> list[str]:
+def write_images(scene, final=True) -> list[str]:
     """The film's enabled images (PNG/TGA/EXR named from `filename`)."""
-    return [str(p) for p in scene.film.write_outputs(final=True, images=True, flm=False) or []]
+    return [str(p) for p in scene.film.write_outputs(final=final, images=True, flm=False) or []]
 
 
 def write_flm(scene) -> list[str]:

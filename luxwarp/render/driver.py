@@ -115,8 +115,10 @@ class Worker(threading.Thread):
     spp and thread count only (not of thread timing).
     """
 
-    def __init__(self, scene, index, n_workers, chunk_spp, first_sample, total_spp, halt, lock):
+    def __init__(self, scene, index, n_workers, chunk_spp, first_sample, total_spp, halt, lock,
+                 wake=None):
         super().__init__(name=f"luxwarp-render-{index}", daemon=True)
+        self.wake = wake  # set when this worker ends, so the main loop need not wait a poll
         self.scene, self.index, self.n_workers = scene, index, n_workers
         self.chunk_spp, self.first_sample, self.total_spp = chunk_spp, first_sample, total_spp
         self.halt, self.lock = halt, lock
@@ -155,6 +157,8 @@ class Worker(threading.Thread):
             self.halt.stop("error")
         finally:
             self.merge()
+            if self.wake is not None:
+                self.wake.set()
 
     def merge(self):
         """Add this worker's device sums into the host film (and clear them)."""
@@ -192,17 +196,23 @@ class RenderLoop:
         return max(0, int(math.ceil(self.halt_spp)) - self.start_spp)
 
     def run(self) -> dict:
-        """Render; returns {'spp', 'samples', 'seconds', 'reason', 'files'}."""
+        """Render; returns {'spp', 'samples', 'seconds', 'reason'}.
+
+        halttime counts from the start of the pass loop: kernel compilation and the
+        BVH build are not charged to it (0.8 counts from film creation)."""
         total = self.remaining_spp()
+        wake = threading.Event()
         workers = [Worker(self.scene, i, self.threads, self.chunk_spp, self.start_spp, total,
-                          self.halt, self.lock) for i in range(self.threads)]
+                          self.halt, self.lock, wake) for i in range(self.threads)]
         t0 = time.monotonic()
         last_img = last_flm = t0
         with _sigint_stops(self.halt):
             for w in workers:
                 w.start()
             while any(w.is_alive() for w in workers):
-                self.halt.event.wait(self.poll)
+                if not self.halt.stopped:
+                    wake.wait(self.poll)
+                    wake.clear()
                 now = time.monotonic()
                 elapsed = now - t0
                 self.progress.update(self._spp(workers), self._samples(workers), elapsed)
@@ -214,12 +224,13 @@ class RenderLoop:
                 due_flm = self.flm_interval is not None and now - last_flm > self.flm_interval
                 if due_img or due_flm:
                     self._merge_all(workers)
-                    if due_img and self.write_images:
-                        self.written += self.write_images()
-                        last_img = time.monotonic()
-                    if due_flm and self.write_flm:
-                        self.written += self.write_flm()
-                        last_flm = time.monotonic()
+                    with self.lock:  # a finishing worker merges under the same lock
+                        if due_img and self.write_images:
+                            self.written += self.write_images()
+                            last_img = time.monotonic()
+                        if due_flm and self.write_flm:
+                            self.written += self.write_flm()
+                            last_flm = time.monotonic()
             for w in workers:
                 _join(w)
         seconds = time.monotonic() - t0
@@ -314,7 +325,7 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
     loop = RenderLoop(
         scene, halt_spp=halt_spp, halt_time=halt_time,
         threads=threads or default_threads(device), quiet=quiet,
-        write_images=lambda: compile_mod.write_images(scene),
+        write_images=lambda: compile_mod.write_images(scene, final=False),
         write_flm=lambda: compile_mod.write_flm(scene),
         write_interval=film.write_interval, flm_interval=compile_mod.flm_interval(scene),
         start_spp=start_spp)
