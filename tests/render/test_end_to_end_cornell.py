@@ -99,3 +99,23 @@ def test_progress_line_on_stderr(tmp_path, capfd):
                 spp=2, device="cpu")
     err = capfd.readouterr().err
     assert "spp" in err and "samples/s" in err and "(haltspp)" in err
+
+
+def test_writeinterval_writes_images_during_the_render(tmp_path, monkeypatch):
+    from luxwarp.render import compile as compile_mod
+
+    calls = []
+    real = compile_mod.write_images
+
+    def spy(scene, final=True):
+        calls.append((final, float(scene.film.counts[0])))
+        return real(scene, final)
+
+    monkeypatch.setattr(compile_mod, "write_images", spy)
+    path = tmp_path / "interval.lxs"
+    path.write_text(CORNELL.read_text().replace('"integer haltspp" [16]', '"integer writeinterval" [1]'))
+    r = _render(path, tmp_path, resolution=(8, 8), halttime=2.6)
+    interim = [count for final, count in calls if not final]
+    assert 1 <= len(interim) <= 3  # after > 1 s and > 2 s
+    assert 0 < interim[0] and interim == sorted(interim)
+    assert calls[-1] == (True, float(r.scene.film.counts[0]))
