@@ -244,7 +244,7 @@ def _throttle(worker_film, device):
     and Ctrl-C see (nearly) finished work and the launch queue cannot grow without bound."""
     import warp as wp
 
-    event = wp.record_event(wp.get_stream(device))
+    event = wp.get_stream(device).record_event()
     if worker_film.inflight is not None:
         wp.synchronize_event(worker_film.inflight)
     worker_film.inflight = event
