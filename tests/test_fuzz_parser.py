@@ -73,3 +73,31 @@ def test_mutated_scenes_exit_cleanly_from_the_cli(data):
         f.write(data)
         f.flush()
         assert main([f.name, "--check", "-q"]) in (0, 1)
+
+
+ARGS = [b'"a"', b'"sphere"', b'"matte"', b'"mix"', b'"float"', b'"color"', b'"constant"', b'"camera"', b'"world"',
+        b'"area"', b'"point"', b'"clear"', b'""', b"1", b"-2.5", b"0", b"[1 2 3]", b"[0 0 0 1 0 0 0 1 0]",
+        b'"float radius" [2]', b'"texture Kd" ["a"]', b'"string type" ["mix"]', b'"string namedmaterial1" ["a"]',
+        b'"integer indices" [0 1 2]', b'"point P" [0 0 0 1 0 0 0 1 0]', b"[" + b"1 " * 16 + b"]",
+        b'"color L" [1 1 1]', b'"bool x" "true"']
+
+
+@st.composite
+def statement_soup(draw):
+    from luxwarp.lxs.parser import STATEMENTS
+
+    names = sorted(STATEMENTS)
+    out = []
+    for _ in range(draw(st.integers(1, 40))):
+        out.append(draw(st.sampled_from(names)).encode())
+        out += [draw(st.sampled_from(ARGS)) for _ in range(draw(st.integers(0, 4)))]
+    return b" ".join(out)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(statement_soup())
+def test_random_statement_sequences_only_raise_scene_error(data):
+    try:
+        load_string_all(data, diagnostics=Diagnostics())
+    except SceneError as exc:
+        assert any(x.severity == "error" for x in exc.diagnostics)
