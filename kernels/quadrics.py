@@ -10,7 +10,9 @@ params rows (angles in radians; phimax in (0, 2*pi]):
   DISK          [height, radius, innerradius, phimax, 0, 0, 0, 0]
   CONE          [radius, h_apex, zcut, phimax, 0, 0, 0, 0]   rho(z) = radius*(1 - z/h_apex), 0 <= z <= zcut
   PARABOLOID    [radius, zmin, zmax, phimax, 0, 0, 0, 0]     z = zmax*(x^2+y^2)/radius^2
-  HYPERBOLOID   [a, b, c, z1, z2, phimax, 0, 0]              x^2+y^2 = a z^2 + b z + c, z between z1 (v=0), z2 (v=1)
+  HYPERBOLOID   [a, c, z1, z2, phimax, ref_az, kx, ky]       x^2+y^2 = a z^2 + c, z from z1 (v=0) to z2 (v=1);
+                phi is measured from the azimuth of the generating segment at that height,
+                ref_az + atan2(v ky, 1 + v kx) (LuxRender's `shapes/hyperboloid.cpp` inverse mapping)
   LENSCOMPONENT [radius, zmin, zmax, phimax, thetamin, thetamax, aperture_radius, 0]
 
 Every surface but the disk is x^2 + y^2 = Q(z) = alpha z^2 + beta z + gamma, so one
@@ -49,7 +51,7 @@ class QuadricSample:
 @wp.func
 def quadric_phimax(kind: int, params: wp.array2d(dtype=float), q: int) -> float:
     if kind == QUADRIC_HYPERBOLOID:
-        return params[q, 5]
+        return params[q, 4]
     return params[q, 3]
 
 
@@ -67,7 +69,7 @@ def quadric_coeffs(kind: int, params: wp.array2d(dtype=float), q: int) -> wp.vec
         return wp.vec3(k * k, -2.0 * r * k, r * r)
     if kind == QUADRIC_PARABOLOID:
         return wp.vec3(0.0, r * r / params[q, 2], 0.0)
-    return wp.vec3(params[q, 0], params[q, 1], params[q, 2])  # hyperboloid
+    return wp.vec3(params[q, 0], 0.0, params[q, 1])  # hyperboloid
 
 
 @wp.func
@@ -79,6 +81,21 @@ def azimuth(p: wp.vec3) -> float:
 
 
 @wp.func
+def wrap_angle(a: float) -> float:
+    """a in [0, 2 pi)."""
+    b = a - TWO_PI * wp.floor(a / TWO_PI)
+    if b >= TWO_PI:
+        b = 0.0
+    return b
+
+
+@wp.func
+def hyperboloid_ref_azimuth(params: wp.array2d(dtype=float), q: int, v: float) -> float:
+    """Azimuth of the generating segment's point at parameter v (where phi = 0)."""
+    return params[q, 5] + wp.atan2(v * params[q, 7], 1.0 + v * params[q, 6])
+
+
+@wp.func
 def quadric_zrange(kind: int, params: wp.array2d(dtype=float), q: int) -> wp.vec2:
     """The z interval kept by the clipping (a lens component is not clipped in z)."""
     if kind == QUADRIC_SPHERE or kind == QUADRIC_CYLINDER or kind == QUADRIC_PARABOLOID:
@@ -86,7 +103,7 @@ def quadric_zrange(kind: int, params: wp.array2d(dtype=float), q: int) -> wp.vec
     if kind == QUADRIC_CONE:
         return wp.vec2(0.0, params[q, 2])
     if kind == QUADRIC_HYPERBOLOID:
-        return wp.vec2(wp.min(params[q, 3], params[q, 4]), wp.max(params[q, 3], params[q, 4]))
+        return wp.vec2(wp.min(params[q, 2], params[q, 3]), wp.max(params[q, 2], params[q, 3]))
     return wp.vec2(-1.0e30, 1.0e30)
 
 
@@ -100,7 +117,7 @@ def quadric_v(kind: int, params: wp.array2d(dtype=float), q: int, z: float) -> f
         return (z - params[q, 1]) / (params[q, 2] - params[q, 1])
     if kind == QUADRIC_CONE:
         return z / params[q, 1]
-    return (z - params[q, 3]) / (params[q, 4] - params[q, 3])
+    return (z - params[q, 2]) / (params[q, 3] - params[q, 2])
 
 
 @wp.func
@@ -109,6 +126,8 @@ def quadric_uv_if_inside(kind: int, params: wp.array2d(dtype=float), q: int, p: 
     miss = wp.vec3(0.0, 0.0, 0.0)
     phimax = quadric_phimax(kind, params, q)
     phi = azimuth(p)
+    if kind == QUADRIC_HYPERBOLOID:
+        phi = wrap_angle(phi - hyperboloid_ref_azimuth(params, q, quadric_v(kind, params, q, p[2])))
     if kind != QUADRIC_LENSCOMPONENT and phimax < TWO_PI and phi > phimax:
         return miss
     zr = quadric_zrange(kind, params, q)
@@ -226,7 +245,7 @@ def quadric_normal(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp
         return wp.vec3(0.0, 0.0, 1.0)
     c = quadric_coeffs(kind, params, q)
     g = surface_grad(c, p_obj)
-    if kind == QUADRIC_HYPERBOLOID and params[q, 4] < params[q, 3]:
+    if kind == QUADRIC_HYPERBOLOID and params[q, 3] < params[q, 2]:
         g = -g  # v runs downward: dp/du x dp/dv points toward the axis
     return wp.normalize(g)
 
@@ -255,32 +274,34 @@ def quadric_dpdv(kind: int, params: wp.array2d(dtype=float), q: int, p_obj: wp.v
         return -(params[q, 1] - params[q, 2]) * e
     if kind == QUADRIC_CONE:
         return wp.vec3(-params[q, 0] * e[0], -params[q, 0] * e[1], params[q, 1])
-    dz = float(0.0)
-    dq = float(0.0)  # d(rho^2)/dz
     if kind == QUADRIC_PARABOLOID:
         dz = params[q, 2] - params[q, 1]
-        dq = params[q, 0] * params[q, 0] / params[q, 2]
-    else:
-        dz = params[q, 4] - params[q, 3]
-        dq = 2.0 * params[q, 0] * z + params[q, 1]
-    return dz * (dq / (2.0 * rho) * e + wp.vec3(0.0, 0.0, 1.0))
+        dq = params[q, 0] * params[q, 0] / params[q, 2]  # d(rho^2)/dz
+        return dz * (dq / (2.0 * rho) * e + wp.vec3(0.0, 0.0, 1.0))
+    dz = params[q, 3] - params[q, 2]
+    radial = dz * (params[q, 0] * z / rho * e + wp.vec3(0.0, 0.0, 1.0))
+    # the phi = 0 line turns with the segment's azimuth: d(ref_az)/dv
+    v = quadric_v(kind, params, q, z)
+    w = 1.0 + v * params[q, 6]
+    dref = params[q, 7] / (w * w + v * v * params[q, 7] * params[q, 7])
+    return radial + rho * dref * wp.vec3(-e[1], e[0], 0.0)
 
 
 @wp.func
 def hyperboloid_density(params: wp.array2d(dtype=float), q: int, z: float) -> float:
     """dA / (dz dphi) of x^2+y^2 = Q(z): sqrt(Q + Q'^2/4)."""
-    qz = (params[q, 0] * z + params[q, 1]) * z + params[q, 2]
+    qz = params[q, 0] * z * z + params[q, 1]
     if qz < 0.0:
         return 0.0  # no surface at this height (LuxRender's fit can give two sheets)
-    dq = 2.0 * params[q, 0] * z + params[q, 1]
+    dq = 2.0 * params[q, 0] * z
     return wp.sqrt(qz + 0.25 * dq * dq)
 
 
 @wp.func
 def hyperboloid_area_per_radian(params: wp.array2d(dtype=float), q: int) -> float:
     """Simpson's rule over z of the area density (no closed form with LuxRender's fit)."""
-    z1 = params[q, 3]
-    z2 = params[q, 4]
+    z1 = params[q, 2]
+    z2 = params[q, 3]
     n = int(256)
     h = (z2 - z1) / float(n)
     s = hyperboloid_density(params, q, z1) + hyperboloid_density(params, q, z2)
@@ -353,8 +374,8 @@ def sample_profile(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
         m = wp.pow(a15 + u1 * (a2 * wp.sqrt(a2) - a15), 2.0 / 3.0)  # inverse of the area CDF
         z = (m - 1.0) / (4.0 * k)
         return wp.vec2(wp.sqrt(wp.max(z / k, 0.0)), z)
-    z = params[q, 3] + u1 * (params[q, 4] - params[q, 3])
-    return wp.vec2(wp.sqrt(wp.max((params[q, 0] * z + params[q, 1]) * z + params[q, 2], 0.0)), z)
+    z = params[q, 2] + u1 * (params[q, 3] - params[q, 2])
+    return wp.vec2(wp.sqrt(wp.max(params[q, 0] * z * z + params[q, 1], 0.0)), z)
 
 
 @wp.func
@@ -372,7 +393,10 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
         phimax = TWO_PI  # phimax does not clip a lens component
     phi = u2 * phimax
     rz = sample_profile(kind, params, q, u1)
-    s.p = wp.vec3(rz[0] * wp.cos(phi), rz[0] * wp.sin(phi), rz[1])
+    az = phi
+    if kind == QUADRIC_HYPERBOLOID:  # phi counts from the segment's azimuth at this height
+        az = phi + hyperboloid_ref_azimuth(params, q, quadric_v(kind, params, q, rz[1]))
+    s.p = wp.vec3(rz[0] * wp.cos(az), rz[0] * wp.sin(az), rz[1])
     s.n = quadric_normal(kind, params, q, s.p)
     s.u = phi / quadric_phimax(kind, params, q)
     if kind == QUADRIC_DISK:
@@ -383,7 +407,7 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
         g = hyperboloid_density(params, q, rz[1])
         s.pdf_area = 0.0  # 0: no surface at this z, discard the sample
         if g > 0.0:
-            s.pdf_area = 1.0 / (phimax * wp.abs(params[q, 4] - params[q, 3]) * g)
+            s.pdf_area = 1.0 / (phimax * wp.abs(params[q, 3] - params[q, 2]) * g)
     else:
         s.pdf_area = 1.0 / quadric_area(kind, params, q)
     return s

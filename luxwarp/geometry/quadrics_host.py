@@ -102,7 +102,11 @@ def _hyperboloid(ps, phimax):
     p2 = np.asarray(ps.find_point("p2", np.ones(3)), float)  # 0.8 default (1,1,1), fact sheet 8.1 #16
     if p1[2] == p2[2]:
         raise _Degenerate("p1 and p2 at the same height sweep no surface")
-    return QUADRIC_HYPERBOLOID, (*hyperboloid_coeffs(p1, p2), p1[2], p2[2], phimax)
+    if p1[0] == p1[1] == p2[0] == p2[1] == 0.0:
+        raise _Degenerate("p1 and p2 both on the axis sweep no surface")
+    if p2[2] == 0.0:
+        p1, p2 = p2, p1  # as LuxRender: its fit divides by p2.z (this also flips v)
+    return QUADRIC_HYPERBOLOID, (*hyperboloid_coeffs(p1, p2), p1[2], p2[2], phimax, *hyperboloid_reference(p1, p2))
 
 
 _BUILDERS = {"sphere": lambda ps, ph: _sphere_like(ps, ph, False),
@@ -129,12 +133,13 @@ def quadric_from_shape(shape, diagnostics=None) -> Quadric | None:
 
 
 def hyperboloid_coeffs(p1, p2):
-    """(a, b, c) of x^2+y^2 = a z^2 + b z + c for LuxRender's hyperboloid.
+    """(a, c) of x^2+y^2 = a z^2 + c for LuxRender's hyperboloid (p2.z != 0).
 
     LuxRender (as pbrt) fits ah (x^2+y^2) - ch z^2 = 1 through p2 and
-    p1 + 2k (p2 - p1), for the first k = 1, 2, ... that gives finite values.
-    When no such fit exists (the segment meets the axis, where LuxRender would
-    loop forever) we use the exact surface swept by the line: a cone.
+    pp = p1 + 2k (p2 - p1), for the first k = 1, 2, ... that gives finite values
+    (a pp on the axis gives NaN there and is skipped). When no k works (the
+    segment meets the axis: LuxRender loops forever) we fit a z^2 + c through p1
+    and p2 themselves, which is exact for a segment through the axis at z = 0.
     """
     r2 = p2[0] ** 2 + p2[1] ** 2
     pp = p1.astype(float).copy()
@@ -142,27 +147,37 @@ def hyperboloid_coeffs(p1, p2):
         pp = pp + 2.0 * (p2 - p1)
         rp = pp[0] ** 2 + pp[1] ** 2
         det = -rp * p2[2] ** 2 + r2 * pp[2] ** 2
-        if abs(det) > 1e-12 * max(rp * p2[2] ** 2, r2 * pp[2] ** 2, 1e-300):
-            ah = (-p2[2] ** 2 + pp[2] ** 2) / det
+        if rp > 0.0 and abs(det) > 1e-12 * max(rp * p2[2] ** 2, r2 * pp[2] ** 2):
+            ah = (pp[2] ** 2 - p2[2] ** 2) / det
             ch = (rp - r2) / det
             if math.isfinite(ah) and math.isfinite(ch) and ah != 0.0:
-                return ch / ah, 0.0, 1.0 / ah
-    d = p2 - p1
-    dz = d[2]
-    # L(s) = p1 + s d with s = (z - p1.z)/dz; |L_xy|^2 is quadratic in z
-    dd = d[0] ** 2 + d[1] ** 2
-    pd = p1[0] * d[0] + p1[1] * d[1]
-    pp0 = p1[0] ** 2 + p1[1] ** 2
-    a = dd / dz**2
-    b = 2.0 * pd / dz - 2.0 * dd * p1[2] / dz**2
-    c = pp0 - 2.0 * pd * p1[2] / dz + dd * p1[2] ** 2 / dz**2
-    return a, b, c
+                return ch / ah, 1.0 / ah
+    r1 = p1[0] ** 2 + p1[1] ** 2
+    if p1[2] ** 2 == p2[2] ** 2:
+        raise _Degenerate("p1 and p2 admit no hyperboloid")
+    a = (r2 - r1) / (p2[2] ** 2 - p1[2] ** 2)
+    return a, r1 - a * p1[2] ** 2
+
+
+def hyperboloid_reference(p1, p2):
+    """(ref_az, kx, ky): the segment point at v has azimuth ref_az + atan2(v ky, 1 + v kx)."""
+    rho1 = math.hypot(p1[0], p1[1])
+    if rho1 == 0.0:  # the segment starts on the axis: its azimuth is that of p2 throughout
+        return math.atan2(p2[1], p2[0]), 0.0, 0.0
+    a1 = math.atan2(p1[1], p1[0])
+    dx, dy = p2[0] - p1[0], p2[1] - p1[1]
+    c, s = math.cos(a1), math.sin(a1)
+    return a1, (c * dx + s * dy) / rho1, (-s * dx + c * dy) / rho1
 
 
 # -- geometry of a record -------------------------------------------------------
 
 def _hyper_rho2(p, z):
-    return (p[0] * z + p[1]) * z + p[2]
+    return p[0] * z * z + p[1]
+
+
+def _hyper_ref(p, v):
+    return p[5] + np.arctan2(v * p[7], 1.0 + v * p[6])
 
 
 def quadric_bounds(qd, params=None) -> np.ndarray:
@@ -179,11 +194,9 @@ def quadric_bounds(qd, params=None) -> np.ndarray:
     if k == QUADRIC_LENSCOMPONENT:
         return np.array([[-p[6], -p[6], -p[0]], [p[6], p[6], p[0]]])
     if k == QUADRIC_HYPERBOLOID:
-        zs = [p[3], p[4]]
-        if p[0] != 0.0 and min(p[3], p[4]) < -p[1] / (2 * p[0]) < max(p[3], p[4]):
-            zs.append(-p[1] / (2 * p[0]))
+        zs = [p[2], p[3]] + ([0.0] if min(p[2], p[3]) < 0.0 < max(p[2], p[3]) else [])  # a < 0: waist is a max
         rmax = math.sqrt(max(max(_hyper_rho2(p, z) for z in zs), 0.0))
-        return np.array([[-rmax, -rmax, min(p[3], p[4])], [rmax, rmax, max(p[3], p[4])]])
+        return np.array([[-rmax, -rmax, min(p[2], p[3])], [rmax, rmax, max(p[2], p[3])]])
     r = p[0]
     return np.array([[-r, -r, p[1]], [r, r, p[2]]])
 
@@ -195,7 +208,7 @@ def quadric_area(qd, params=None) -> float:
         qd = Quadric(int(qd), np.asarray(params, np.float32))
     p = qd.params.astype(np.float64)
     k = qd.kind
-    phimax = p[5] if k == QUADRIC_HYPERBOLOID else p[3]
+    phimax = p[4] if k == QUADRIC_HYPERBOLOID else p[3]
     r = p[0]
     if k in (QUADRIC_SPHERE, QUADRIC_CYLINDER):
         return phimax * r * (p[2] - p[1])
@@ -211,9 +224,9 @@ def quadric_area(qd, params=None) -> float:
     if k == QUADRIC_LENSCOMPONENT:
         zc = math.sqrt(max(r * r - p[6] ** 2, 0.0))
         return 4.0 * math.pi * r * (r - zc)
-    z = np.linspace(p[3], p[4], 2001)
+    z = np.linspace(p[2], p[3], 2001)
     rho2 = _hyper_rho2(p, z)
-    g = np.where(rho2 >= 0.0, np.sqrt(np.maximum(rho2 + 0.25 * (2 * p[0] * z + p[1]) ** 2, 0.0)), 0.0)
+    g = np.where(rho2 >= 0.0, np.sqrt(np.maximum(rho2 + (p[0] * z) ** 2, 0.0)), 0.0)
     return float(phimax * abs(np.trapezoid(g, z)))
 
 
@@ -222,7 +235,7 @@ def quadric_points(qd: Quadric, u, v) -> np.ndarray:
     p = qd.params.astype(np.float64)
     k = qd.kind
     u, v = np.asarray(u, float), np.asarray(v, float)
-    phi = u * (p[5] if k == QUADRIC_HYPERBOLOID else p[3])
+    phi = u * (p[4] if k == QUADRIC_HYPERBOLOID else p[3])
     if k in (QUADRIC_SPHERE, QUADRIC_LENSCOMPONENT):
         theta = p[4] + v * (p[5] - p[4])
         rho, z = p[0] * np.sin(theta), p[0] * np.cos(theta)
@@ -237,8 +250,9 @@ def quadric_points(qd: Quadric, u, v) -> np.ndarray:
         z = p[1] + v * (p[2] - p[1])
         rho = np.sqrt(np.maximum(z * p[0] ** 2 / p[2], 0.0))
     else:
-        z = p[3] + v * (p[4] - p[3])
+        z = p[2] + v * (p[3] - p[2])
         rho = np.sqrt(np.maximum(_hyper_rho2(p, z), 0.0))
+        phi = phi + _hyper_ref(p, v)  # phi counts from the generating segment's azimuth
     return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=-1)
 
 

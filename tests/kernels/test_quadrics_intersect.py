@@ -217,10 +217,13 @@ def test_cylinder_from_inside_and_axis_rays(device):
 def test_hyperboloid_surface_and_normal(device):
     qd = quadric("hyperboloid", p1=(1.0, -1.0, -1.0), p2=(1.0, 1.0, 1.0))
     # waist at z = 0 with radius 1: this line sweeps x^2+y^2 = 1 + z^2
-    np.testing.assert_allclose(qd.params[:3], [1.0, 0.0, 1.0], atol=1e-6)
+    np.testing.assert_allclose(qd.params[:2], [1.0, 1.0], atol=1e-6)
     tuv, nrm = trace(device, qd, [[5, 0, 0.5], [0, 0, 0]], [[-1, 0, 0], [0, 1, 0]])
     np.testing.assert_allclose(tuv[0, 0], 5 - math.sqrt(1.25), rtol=1e-5)
     np.testing.assert_allclose(tuv[0, 2], 0.75, atol=1e-5)  # v = (z - p1.z)/(p2.z - p1.z)
+    # LuxRender measures phi from the segment point at that height, (1, 0.5, 0.5): the hit at
+    # azimuth 0 lies atan2(0.5, 1) short of a full turn
+    np.testing.assert_allclose(tuv[0, 1], 1 - math.atan2(0.5, 1.0) / (2 * math.pi), atol=1e-5)
     g = np.array([math.sqrt(1.25), 0, -0.5])
     np.testing.assert_allclose(nrm[0], g / np.linalg.norm(g), atol=1e-5)
     np.testing.assert_allclose(tuv[1, 0], 1.0, rtol=1e-5)
@@ -237,6 +240,30 @@ def test_lenscomponent_nearest_root_only(device):
     tuv, _ = trace(device, qd, [[0.9, 0, -5], [0.2, 0, -5]], [[0, 0, 1], [0, 0, 1]])
     assert tuv[0, 0] < 0
     np.testing.assert_allclose(tuv[1, 0], 5 - math.sqrt(0.96), rtol=1e-6)
+
+
+def test_hyperboloid_partial_sweep_follows_the_segment(device):
+    # a 90 degree sweep starting at the segment: radial rays toward azimuths 0.02 and 0.23
+    # turns past the segment hit at u = 0.08 and 0.92; toward half a turn past, the near
+    # side is clipped away and the ray goes on to the far side, which is in the sweep
+    qd = quadric("hyperboloid", p1=(1.0, -1.0, -1.0), p2=(1.0, 1.0, 1.0), phimax=90.0)
+    z = 0.5
+    ref = math.atan2(z, 1.0)  # azimuth of the segment point (1, z, z)
+    rho = math.sqrt(1 + z * z)
+    got = []
+    for turn in (0.02, 0.23, 0.5):
+        az = ref + turn * 2 * math.pi
+        target = np.array([rho * math.cos(az), rho * math.sin(az), z])
+        o = target * [3.0, 3.0, 1.0]
+        t, _ = trace(device, qd, [o], [(target - o) / np.linalg.norm(target - o)])
+        got.append(t[0])
+    np.testing.assert_allclose([g[0] for g in got], [2 * rho, 2 * rho, 4 * rho], rtol=1e-5)
+    np.testing.assert_allclose([g[1] for g in got], [0.08, 0.92, 0.0], atol=1e-4)
+
+
+def test_hyperboloid_p2_at_z0_swaps_like_luxrender():
+    qd = quadric("hyperboloid", p1=(1.0, 0.0, 1.0), p2=(1.0, 1.0, 0.0))
+    np.testing.assert_allclose(qd.params[2:4], [0.0, 1.0])  # z1, z2 after the swap: v runs upward
 
 
 def test_degenerate_shapes_are_errors():
