@@ -203,7 +203,9 @@ def sample_light(lights: LightTable, sc: SceneShading, spectra: SpectrumTables, 
         ls.dist = wp.sqrt(d2)
         ls.wi = d / ls.dist
         cos_l = -wp.dot(ap.n, ls.wi)
-        if cos_l <= 0.0 or ap.pdf <= 0.0:  # back side: area lights emit from the front only
+        # back side: area lights emit from the front only; grazing (e.g. an emitter's own
+        # plane sampled from its surface) carries nothing but rounding noise
+        if cos_l <= 1.0e-5 or ap.pdf <= 0.0:
             return ls
         ls.value = le * (cos_l / (d2 * ap.pdf))
     ls.valid = 1

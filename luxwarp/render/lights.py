@@ -27,7 +27,10 @@ SKY_RGB = (0.6, 0.75, 1.0)
 
 def light_spd_row(entity, spd_table, diagnostics, name="L"):
     """SPD row for a light colour: RGB (illuminant basis), blackbody texture, or a
-    constant texture; other textures -> white with one warning per type."""
+    constant texture; other textures -> white with one warning per type. "I" (a
+    pbrt-style intensity name some exporters write) stands in for a missing "L"."""
+    if name == "L" and "L" not in entity.params and "I" in entity.params:
+        name = "I"
     tex = getattr(entity, "textures", {}).get(name)
     if tex is not None and hasattr(tex, "tex_class"):
         if tex.type == "blackbody":
@@ -146,18 +149,20 @@ class LightBuilder:
                       gain * SKY_LUMINANCE, light.light_group)
 
     # -- AreaLightSource on a shape -------------------------------------------------------
-    def add_area(self, shape, shape_id, triangles, quadrics, quadric_areas, spheres=None):
+    def add_area(self, shape, shape_id, triangles, quadrics, quadric_areas, spheres=None, tri_flips=None):
         """triangles: (k, 3, 3) world vertices of the shape; quadrics: global quadric
         indices; quadric_areas: their world areas; spheres: per quadric (centre, radius)
-        of a full sphere under a similarity transform, else None (cone sampling).
+        of a full sphere under a similarity transform, else None (cone sampling);
+        tri_flips: per triangle -1 where the vertex normals turn its front around.
         Returns the light index or None."""
         al = shape.area_light
         flip = -1.0 if shape.reverse_orientation else 1.0
         start = len(self.eprims)
         areas = []
-        for tri in triangles:
+        tri_flips = np.ones(len(triangles)) if tri_flips is None else tri_flips
+        for tri, tf in zip(triangles, tri_flips):
             areas.append(0.5 * float(np.linalg.norm(np.cross(tri[1] - tri[0], tri[2] - tri[0]))))
-            self.eprims.append(dict(kind=0, p=tri, flip=flip, q=0))
+            self.eprims.append(dict(kind=0, p=tri, flip=flip * float(tf), q=0))
         for q, a, sph in zip(quadrics, quadric_areas, spheres or [None] * len(quadrics)):
             areas.append(float(a))
             self.eprims.append(dict(kind=1, p=np.zeros((3, 3)), flip=None, q=int(q), sphere=sph))

@@ -70,6 +70,17 @@ def _quadric_world_area(q) -> float:
     return float(exact * world / obj) if obj > 0 else 0.0
 
 
+def _normal_flips(mesh, sel, tris):
+    """Per triangle -1 where all three vertex normals oppose the winding: 0.8 then
+    turns the geometric front (emitting side) to follow N (as surface_at does)."""
+    if mesh.normals is None or len(sel) == 0:
+        return np.ones(len(sel))
+    cross = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    n = np.asarray(mesh.normals, np.float64)[mesh.indices[sel]]  # (k, 3, 3)
+    against = np.all(np.einsum("kvi,ki->kv", n, cross) < 0.0, axis=1)
+    return np.where(against, -1.0, 1.0)
+
+
 def _full_sphere(q):
     """(world centre, world radius) of an unclipped sphere under a similarity
     transform (light sampling by cone from outside), else None."""
@@ -102,13 +113,14 @@ def build_lights(description, geometry, spd, groups, diagnostics):
             diagnostics.warn_once(("area-in-object",), shape.loc,
                                   "area lights inside ObjectBegin are not supported (as 0.8); ignored")
             continue
-        tris = np.zeros((0, 3, 3))
+        tris, tri_flip = np.zeros((0, 3, 3)), np.zeros(0)
         if mesh is not None:
             sel = np.nonzero(mesh.tri_shape == sid)[0]
             tris = np.asarray(mesh.positions, np.float64)[mesh.indices[sel]]
+            tri_flip = _normal_flips(mesh, sel, tris)
         qs = [i for i, q in enumerate(geometry.quadrics) if q.shape == sid]
         light = lb.add_area(shape, sid, tris, qs, [_quadric_world_area(geometry.quadrics[i]) for i in qs],
-                            [_full_sphere(geometry.quadrics[i]) for i in qs])
+                            [_full_sphere(geometry.quadrics[i]) for i in qs], tri_flip)
         if light is not None:
             shape_light[sid] = light
     return lb, shape_light

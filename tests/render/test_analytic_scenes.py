@@ -171,3 +171,23 @@ AttributeEnd
 """, tmp_path, device, width=8, height=8, spp=256 if phimax == 360.0 else 1024)
     # ~ -0.7 % from the off-axis plane points the pixels see; area sampling: ~0.6 % noise
     np.testing.assert_allclose(mean_xyz(img), product_xyz(E, KD) * (r / d) ** 2, rtol=0.025)
+
+
+@pytest.mark.parametrize("normals,lit", [("", False), ('"normal N" [0 0 -1 0 0 -1 0 0 -1 0 0 -1]', True)])
+def test_emitting_side_follows_vertex_normals(tmp_path, device, normals, lit):
+    """A quad wound towards +z emits upwards, unless all its vertex normals point down
+    (0.8 turns the geometric front to follow N): only then is the floor below lit."""
+    img, _, _ = render_text(f"""LookAt 0 0 -0.5  0 0 -1  0 1 0
+Camera "perspective" "float fov" [30]
+WorldBegin
+AttributeBegin
+AreaLightSource "area" "color L" [1 1 1] "float power" [0]
+Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-1 -1 0 1 -1 0 1 1 0 -1 1 0] {normals}
+AttributeEnd
+AttributeBegin
+Translate 0 0 -1
+{PLANE}AttributeEnd
+WorldEnd
+""", tmp_path, device, width=4, height=4, spp=16)
+    y = mean_xyz(img)[1]
+    assert (y > 0.05) if lit else (y == 0.0)
