@@ -42,7 +42,9 @@ def _positive(kind):
 
 def make_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m luxwarp", description="Render LuxRender 0.8 scenes with Warp.")
-    p.add_argument("scene", help="the .lxs scene file")
+    p.add_argument("scene", nargs="?", help="the .lxs scene file")
+    p.add_argument("--list", nargs="?", const="all", metavar="CATEGORY",
+                   help="print the supported types and their parameters (optionally of one category)")
     p.add_argument("--check", action="store_true", help="parse, build and validate only; print a summary")
     p.add_argument("--dump", action="store_true", help="print the scene description in canonical .lxs form")
     p.add_argument("-o", "--output", metavar="BASE", help="output file base name (replaces Film filename)")
@@ -92,6 +94,10 @@ def run(args) -> int:
     from .lxs.errors import Diagnostics, SceneError
     from .scene.loader import load_all
 
+    if args.list:
+        return _list(args.list)
+    if args.scene is None:
+        raise UsageError("the scene file is missing (python -m luxwarp SCENE.lxs [options])")
     if args.screenshot and not args.preview:
         raise UsageError("--screenshot needs --preview")
     diagnostics = Diagnostics()
@@ -124,6 +130,15 @@ def run(args) -> int:
     if args.preview:
         return _preview(worlds[0], args)
     return _render(worlds, args, diagnostics)
+
+
+def _list(category: str) -> int:
+    from .scene import registry
+
+    if category != "all" and category not in registry.CATEGORIES:
+        raise UsageError(f'unknown category "{category}" (one of: {", ".join(registry.CATEGORIES)})')
+    print(registry.describe(None if category == "all" else category))
+    return 0
 
 
 def report(items, quiet=False) -> None:

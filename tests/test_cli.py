@@ -160,3 +160,10 @@ def test_importing_luxwarp_is_light():
             "bad = [m for m in ('warp', 'pyvista') if m in sys.modules]; print(bad); sys.exit(bool(bad))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_list_prints_the_registry(capsys):
+    assert main(["--list", "shape"]) == 0
+    out = capsys.readouterr().out
+    assert '"sphere"' in out and "radius" in out
+    assert main(["--list", "nonsense"]) == 2
