@@ -49,7 +49,9 @@ class SurfacePoint:
 
 
 @wp.func
-def triangle_surface(sc: SceneShading, inst: int, geom_tri: int, b1: float, b2: float) -> SurfacePoint:
+def triangle_surface(sc: SceneShading, inst: int, geom_tri: int, b1: float, b2: float,
+                     m: wp.mat33) -> SurfacePoint:
+    """m: the instance's normal matrix (inverse transpose) at the ray's time."""
     sp = SurfacePoint()
     t = sc.tris[geom_tri]
     p0 = sc.positions[t[0]]
@@ -64,7 +66,6 @@ def triangle_surface(sc: SceneShading, inst: int, geom_tri: int, b1: float, b2: 
     else:
         ns = n_obj
     shape = sc.tri_shape[geom_tri]
-    m = sc.inst_nmat[inst]
     flip = sc.shape_flip[shape]
     sp.ng = wp.normalize(m * n_obj) * flip
     sp.ns = wp.normalize(m * ns)
@@ -94,12 +95,13 @@ def quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float) ->
 
 @wp.func
 def surface_at(sc: SceneShading, inst: int, geom: int, prim: int, kind: int, u: float, v: float,
-               p: wp.vec3) -> SurfacePoint:
-    """The surface a Hit describes; p = o + t d (world)."""
+               p: wp.vec3, nmat: wp.mat33) -> SurfacePoint:
+    """The surface a Hit describes; p = o + t d (world); nmat = the instance's normal
+    matrix at the ray time (sc.inst_nmat[inst] for static instances)."""
     sp = SurfacePoint()
     if kind == 0:
         # Hit.geom = BLAS mesh, Hit.prim = triangle within it
-        sp = triangle_surface(sc, inst, sc.mesh_tri_start[geom] + prim, u, v)
+        sp = triangle_surface(sc, inst, sc.mesh_tri_start[geom] + prim, u, v, nmat)
     else:
         sp = quadric_surface(sc, geom, p, u, v)  # Hit.geom = index into geometry.quadrics
     sp.p = p

@@ -12,9 +12,10 @@ from ..film import FilmDevice, film_add_sample
 from ..lights import (STRATEGY_ALL, LightTable, area_le, env_le, sample_light)
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
 from ..samplers.sampler import SamplerParams, sampler_get
-from ..scene_data import SceneShading, SurfacePoint
+from ..bvh_traverse import world_from_instance
+from ..scene_data import SceneShading, SurfacePoint, surface_at
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
-from ._deps import Accel, trace_closest, trace_shadow
+from ._deps import Accel, Hit, trace_closest, trace_shadow
 
 wp.set_module_options({"enable_backward": False})
 
@@ -72,6 +73,20 @@ def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=
                                  sampler_get(sampler, es.pixel, es.index, 4))
     es.lam = sample_wavelengths(sampler_get(sampler, es.pixel, es.index, 5))
     return es
+
+
+@wp.func
+def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, time: float) -> SurfacePoint:
+    """The SurfacePoint of a hit; moving (MotionInstance) triangles get their normal
+    matrix at the ray's time."""
+    nmat = wp.mat33(0.0)
+    if h.kind == 0:
+        nmat = sc.inst_nmat[h.inst]
+        if accel.inst_motion[h.inst] >= 0:
+            m = world_from_instance(accel, h.inst, time)
+            m3 = wp.mat33(m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2])
+            nmat = wp.transpose(wp.inverse(m3))
+    return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, nmat)
 
 
 @wp.func

@@ -11,10 +11,10 @@ from ..film import FilmDevice
 from ..lights import LightTable
 from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
 from ..samplers.sampler import SamplerParams
-from ..scene_data import SceneShading, surface_at
+from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, GroupAcc, IntegratorParams, add_emission,
-               add_environment, deposit, direct_lighting, eye_sample, offset_origin)
+               add_environment, deposit, direct_lighting, eye_sample, hit_surface, offset_origin)
 from ._deps import Accel, trace_closest
 
 wp.set_module_options({"enable_backward": False})
@@ -47,7 +47,7 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
         return st
     if st.depth == 0:
         st.z = h.t
-    sp = surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, st.o + st.d * h.t)
+    sp = hit_surface(accel, sc, h, st.o, st.d, time)
     wo = -st.d
     st.acc = add_emission(lights, spectra, sp, wo, lam, one, st.acc)
     m = sp.material

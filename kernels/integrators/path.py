@@ -13,11 +13,11 @@ from ..lights import LightTable
 from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_sample,
                          material_albedo)
 from ..samplers.sampler import SamplerParams, sampler_get
-from ..scene_data import SceneShading, SurfacePoint, surface_at
+from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, RR_EFFICIENCY, RR_PROBABILITY, GroupAcc,
                IntegratorParams, add_emission, add_environment, deposit, direct_lighting,
-               eye_sample, offset_origin)
+               eye_sample, hit_surface, offset_origin)
 from ._deps import Accel, trace_closest
 
 wp.set_module_options({"enable_backward": False})
@@ -94,7 +94,7 @@ def path_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: Lig
         return st
     if st.length == 0:
         st.z = h.t
-    sp = surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, st.o + st.d * h.t)
+    sp = hit_surface(accel, sc, h, st.o, st.d, time)
     wo = -st.d
     if st.specular != 0:
         st.acc = add_emission(lights, spectra, sp, wo, lam, st.beta, st.acc)
