@@ -1,9 +1,9 @@
 """STL meshes (binary and ASCII) for the undocumented 0.8 `stlmesh` shape.
 
-In: a path. Out: (positions (N,3) float64, triangles (M,3) int32) with coincident
-corners welded into shared vertices (so Loop subdivision sees a connected mesh).
-Facet normals in the file are ignored; the winding gives the front.
-Raises PlyError-like `StlError` with the file name on damage.
+In: a path. Out: (positions (3M,3) float64, triangles (M,3) int32), three vertices
+of its own per triangle as LuxRender 0.8 loads them (`shapes/stlmesh.cpp`: no
+welding, so subdivision treats every facet as an open patch). Facet normals are
+ignored; the winding gives the front. Raises `StlError` naming the file on damage.
 """
 
 from __future__ import annotations
@@ -53,6 +53,4 @@ def read_stl(path):
         tris = _ascii_triangles(path, data)
     if not np.all(np.isfinite(tris)):
         raise StlError(f"{path}: STL coordinates contain NaN or infinity")
-    corners = tris.reshape(-1, 3)
-    positions, inverse = np.unique(corners, axis=0, return_inverse=True)
-    return positions, inverse.reshape(-1, 3).astype(np.int32)
+    return tris.reshape(-1, 3), np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3)

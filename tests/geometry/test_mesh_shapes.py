@@ -199,7 +199,7 @@ def test_stlmesh_binary_and_ascii(tmp_path):
     (tmp_path / "a.stl").write_text(text)
     for name in ("b.stl", "a.stl"):
         (m,), d = build("stlmesh", base_dir=str(tmp_path), filename=name)
-        assert len(m.positions) == 4 and m.triangle_count == 2  # corners welded
+        assert len(m.positions) == 6 and m.triangle_count == 2  # LuxRender: no welding
         p = m.positions[m.indices].astype(float)
         np.testing.assert_allclose(p, tris)
     (m,), _ = build("stlmesh", base_dir=str(tmp_path), filename="b.stl", recenter_mesh=True)
