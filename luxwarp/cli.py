@@ -143,7 +143,7 @@ def _list(category: str) -> int:
 
 def report(items, quiet=False) -> None:
     for d in items:
-        if quiet and d.severity != "error":
+        if quiet and d.severity == "warning":  # errors and their notes always show
             continue
         print(str(d), file=sys.stderr)
 

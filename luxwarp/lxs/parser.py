@@ -66,6 +66,7 @@ class Lexer:
         self.stack = []  # [(token iterator, resolved path for cycle checks, include loc)]
         self._push(data, path, os.path.abspath(path) if not path.startswith("<") else path, None)
         self.files = [path]  # every file read, in order
+        self.included_from = {}  # shown path of an included file -> FileLoc of its (first) Include
 
     def _push(self, data, path, key, loc):
         self.stack.append((tokenize(data, path, self.diagnostics), key, loc))
@@ -138,6 +139,7 @@ class Lexer:
         self.files.append(path)
         # locations name the file as the user would open it: relative to the main file's folder
         shown = name if os.path.isabs(name) else os.path.normpath(os.path.join(self.main_dir, name))
+        self.included_from.setdefault(shown, name_tok.loc)
         self._push(data, shown, key, name_tok.loc)
 
 

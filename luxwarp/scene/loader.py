@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 
-from ..lxs.errors import Diagnostics, FileLoc, SceneError
+from ..lxs.errors import Diagnostic, Diagnostics, FileLoc, SceneError
 from ..lxs.parser import Lexer, Parser, read_source
 from .builder import Builder
 
@@ -58,10 +58,27 @@ def _load(data: bytes, path: str, base_dir: str, diagnostics: Diagnostics) -> li
     builder = Builder(path, diagnostics)
     parser = Parser(lexer, builder, diagnostics)
     parser.parse()
-    if diagnostics.too_many():  # parsing stopped early: block-structure errors would be noise
-        diagnostics.raise_if_errors()
-    worlds = builder.finish(parser.tok.loc)
-    for desc in worlds:
-        validate_description(desc, diagnostics)
+    worlds = []
+    if not diagnostics.too_many():  # else parsing stopped early: block errors would be noise
+        worlds = builder.finish(parser.tok.loc)
+        for desc in worlds:
+            validate_description(desc, diagnostics)
+    if diagnostics.errors:
+        _note_includes(diagnostics, lexer.included_from)
     diagnostics.raise_if_errors()
     return worlds
+
+
+def _note_includes(diagnostics: Diagnostics, included_from: dict) -> None:
+    """After the first error in each included file, a note saying where it was included
+    (and from where that file was, up to the main file)."""
+    out, noted = [], set()
+    for d in diagnostics.items:
+        out.append(d)
+        path = d.loc.path if d.severity == "error" and d.loc is not None else None
+        while path in included_from and path not in noted:
+            noted.add(path)
+            where = included_from[path]
+            out.append(Diagnostic("note", where, f'"{path}" is included here'))
+            path = where.path
+    diagnostics.items[:] = out

@@ -331,3 +331,17 @@ def test_search_path_is_ignored_and_light_group_params_warn():
 def test_mesh_count_errors(params, message):
     errs = errors_of(f'WorldBegin\nShape "trianglemesh" {params}\nWorldEnd')
     assert any(message in e for e in errs), errs
+
+
+def test_errors_in_included_files_note_the_include_chain(tmp_path):
+    (tmp_path / "a.lxs").write_text('\nInclude "b.lxs"\n')
+    (tmp_path / "b.lxs").write_text('NamedMaterial "nope"\n')
+    main = tmp_path / "m.lxs"
+    main.write_text('WorldBegin\nInclude "a.lxs"\nWorldEnd\n')
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_all(main, d)
+    assert [str(x) for x in d.items] == [
+        f'{tmp_path / "b.lxs"}:1:1: error: undefined named material "nope"',
+        f'{tmp_path / "a.lxs"}:2:9: note: "{tmp_path / "b.lxs"}" is included here',
+        f'{main}:2:9: note: "{tmp_path / "a.lxs"}" is included here']
