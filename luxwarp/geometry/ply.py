@@ -32,7 +32,7 @@ class PlyData:
         return len(self.faces)
 
 
-_UV_NAMES = (("s", "t"), ("u", "v"), ("texture_s", "texture_t"), ("texture_u", "texture_v"))
+_UV_NAMES = (("s", "t"), ("u", "v"))  # what LuxRender 0.8's plymesh reads, s t first
 _FACE_LISTS = ("vertex_indices", "vertex_index")
 
 
