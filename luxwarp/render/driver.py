@@ -324,7 +324,7 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
     scene.prepare()
     loop = RenderLoop(
         scene, halt_spp=halt_spp, halt_time=halt_time,
-        threads=threads or default_threads(device), quiet=quiet,
+        threads=(threads or default_threads(device)) if device.startswith("cpu") else 1, quiet=quiet,
         write_images=lambda: compile_mod.write_images(scene, final=False),
         write_flm=lambda: compile_mod.write_flm(scene),
         write_interval=film.write_interval, flm_interval=compile_mod.flm_interval(scene),

@@ -68,20 +68,28 @@ def test_halttime_stops_in_time(tmp_path):
     assert r.spp > 0 and r.scene.film.counts[0] == r.spp * r.scene.samples_per_pass
 
 
-def test_fixed_seed_gives_identical_image(tmp_path):
-    a = _render(CORNELL, tmp_path, "a", spp=3, seed=7, threads=2).scene.film
-    b = _render(CORNELL, tmp_path, "b", spp=3, seed=7, threads=2).scene.film
-    c = _render(CORNELL, tmp_path, "c", spp=3, seed=8, threads=2).scene.film
+def test_fixed_seed_gives_identical_image(tmp_path, monkeypatch):
+    from luxwarp.render import driver
+
+    # small launches: 16 spp = 4 chunks of 4 (pixelsamples), spread over both threads
+    monkeypatch.setitem(driver.TARGET_SAMPLES_PER_LAUNCH, "cpu", 512)
+    a = _render(CORNELL, tmp_path, "a", spp=16, seed=7, threads=2).scene.film
+    b = _render(CORNELL, tmp_path, "b", spp=16, seed=7, threads=2).scene.film
+    c = _render(CORNELL, tmp_path, "c", spp=16, seed=8, threads=2).scene.film
     np.testing.assert_array_equal(a.xyza, b.xyza)
     np.testing.assert_array_equal(a.weight, b.weight)
     assert not np.array_equal(a.xyza, c.xyza)
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
 
 
-def test_thread_count_changes_nothing_but_float_order(tmp_path):
-    one = _render(CORNELL, tmp_path, "one", spp=4, seed=1, threads=1).scene.film
-    two = _render(CORNELL, tmp_path, "two", spp=4, seed=1, threads=2).scene.film
+def test_thread_count_changes_nothing_but_float_order(tmp_path, monkeypatch):
+    from luxwarp.render import driver
+
+    monkeypatch.setitem(driver.TARGET_SAMPLES_PER_LAUNCH, "cpu", 512)
+    one = _render(CORNELL, tmp_path, "one", spp=16, seed=1, threads=1).scene.film
+    two = _render(CORNELL, tmp_path, "two", spp=16, seed=1, threads=2).scene.film
     np.testing.assert_allclose(one.xyza, two.xyza, rtol=1e-4, atol=1e-6)
+    np.testing.assert_array_equal(one.counts, two.counts)
 
 
 def test_output_defaults_to_the_film_filename_next_to_the_scene(tmp_path):
