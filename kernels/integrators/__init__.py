@@ -7,15 +7,14 @@ SpectrumTables, CameraParams, SamplerParams, FilmDevice); out: film samples.
 
 import warp as wp
 
+from ..bvh_traverse import Accel, Hit, trace_closest, trace_shadow, world_from_instance
 from ..camera import CameraParams, CameraRay, generate_camera_ray
 from ..film import FilmDevice, film_add_sample
-from ..lights import (STRATEGY_ALL, LightTable, area_le, env_le, sample_light)
+from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
 from ..samplers.sampler import SamplerParams, sampler_get
-from ..bvh_traverse import world_from_instance
 from ..scene_data import SceneShading, SurfacePoint, surface_at
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
-from ._deps import Accel, Hit, trace_closest, trace_shadow
 
 wp.set_module_options({"enable_backward": False})
 

@@ -6,6 +6,7 @@ maxdepth; escaping rays always see the environment lights.
 
 import warp as wp
 
+from ..bvh_traverse import Accel, trace_closest
 from ..camera import CameraParams
 from ..film import FilmDevice
 from ..lights import LightTable
@@ -15,7 +16,6 @@ from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, GroupAcc, IntegratorParams, add_emission,
                add_environment, deposit, direct_lighting, eye_sample, hit_surface, offset_origin)
-from ._deps import Accel, trace_closest
 
 wp.set_module_options({"enable_backward": False})
 

@@ -7,6 +7,7 @@ scattering vertex. Out: one film sample per light group.
 
 import warp as wp
 
+from ..bvh_traverse import Accel, trace_closest
 from ..camera import CameraParams
 from ..film import FilmDevice
 from ..lights import LightTable
@@ -18,7 +19,6 @@ from ..spectrum import SpectrumTables, spectrum_mean
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, RR_EFFICIENCY, RR_PROBABILITY, GroupAcc,
                IntegratorParams, add_emission, add_environment, deposit, direct_lighting,
                eye_sample, hit_surface, offset_origin)
-from ._deps import Accel, trace_closest
 
 wp.set_module_options({"enable_backward": False})
 
