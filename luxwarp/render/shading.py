@@ -197,23 +197,3 @@ def build_shading(description, geometry, accel, device, diagnostics, groups=None
     return ShadingScene(sc, mb.device_table(device), lights, make_spectrum_tables(spd, device),
                         lights.count, per_vertex, groups)
 
-
-def build_scene_accel(geometry, device):
-    """H3's build_accel over GeometryTables, in the instance order SceneShading
-    assumes: geometry.instances first (mesh instances, Hit.inst = their index),
-    then one instance per world quadric (Hit.geom = quadric index). Returns the
-    host luxwarp.accel.Accel (keep it alive; .device_struct() goes to kernels)."""
-    from luxwarp.accel import KIND_MESH, KIND_QUADRIC, InstanceInput, MeshInput, QuadricInput, build_accel
-
-    meshes = [MeshInput(np.asarray(m.positions, np.float32), np.asarray(m.indices, np.int32))
-              for m in geometry.meshes]
-    insts = [InstanceInput(r.blas, np.asarray(r.world_from_instance, np.float64), KIND_MESH,
-                           None if r.motion_end is None else np.asarray(r.motion_end, np.float64),
-                           float(r.time_start), float(r.time_end)) for r in geometry.instances]
-    quadrics = None
-    if geometry.quadrics:
-        w2o = np.array([q.world_from_object for q in geometry.quadrics], np.float64)
-        quadrics = QuadricInput(np.array([q.kind for q in geometry.quadrics], np.int32),
-                                np.array([q.params for q in geometry.quadrics], np.float32), None, w2o)
-        insts += [InstanceInput(i, w2o[i], KIND_QUADRIC) for i in range(len(geometry.quadrics))]
-    return build_accel(device, meshes, quadrics, insts)

@@ -1,12 +1,9 @@
 """Helpers for H7's light-transport tests: render .lxs text through the real
 loader, geometry grouping, film, camera and sampler, with luxwarp's shading and
-integrators, and return per-light-group XYZ images. Uses H5's build_shape when it
-exists, else the STAND-IN below (trianglemesh + quadrics only).
+integrators, and return per-light-group XYZ images.
 """
 
 from __future__ import annotations
-
-import importlib.util
 
 import numpy as np
 
@@ -19,34 +16,20 @@ Sampler "random" "integer pixelsamples" [{spp}]
 """
 
 
-def _build_shape_standin(shape, base_dir, diagnostics):
-    """STAND-IN for luxwarp.geometry.shapes.build_shape (H5), used only while absent."""
-    from luxwarp.geometry.meshes import build_triangle_mesh
-    from luxwarp.geometry.quadrics_host import QUADRIC_TYPES, quadric_from_shape
-
-    if shape.type in QUADRIC_TYPES:
-        q = quadric_from_shape(shape, diagnostics)
-        return [q] if q is not None else []
-    m = build_triangle_mesh(shape, diagnostics)
-    return [m] if m is not None else []
-
-
 def build_shape_fn():
-    if importlib.util.find_spec("luxwarp.geometry.shapes") is not None:
-        from luxwarp.geometry.shapes import build_shape
+    from luxwarp.geometry.shapes import build_shape
 
-        return build_shape
-    return _build_shape_standin
+    return build_shape
 
 
 def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, passes=1):
     """-> (dict group name -> (H, W, 3) mean XYZ, alpha (H, W), diagnostics)."""
     from luxwarp.film import Film
     from luxwarp.render.camera import make_camera
-    from luxwarp.render.compile import build_geometry
+    from luxwarp.render.compile import build_geometry, build_scene_accel
     from luxwarp.render.integrators import IntegratorRenderer, integrator_settings
     from luxwarp.render.samplers import make_sampler
-    from luxwarp.render.shading import build_scene_accel, build_shading
+    from luxwarp.render.shading import build_shading
     from luxwarp.scene.loader import load_string
 
     diag = Diagnostics()
