@@ -104,7 +104,10 @@ def _device_results(device):
     tables = make_spectrum_tables(table, device)
     n = 4096
     us = (np.arange(n) + 0.5) / n
-    rgbs = np.random.default_rng(1).uniform(0, 1, (7, 3)).astype(np.float32)
+    # every ordering of r, g, b (the six cases of Smits' rule) plus grey
+    import itertools
+
+    rgbs = np.array(list(itertools.permutations((0.2, 0.5, 0.9))) + [(0.4, 0.4, 0.4)], np.float32)
     outs = [wp.zeros(n, dtype=d, device=device) for d in (wp.vec4, wp.vec4, wp.vec4, wp.vec4, wp.vec3)]
     wp.launch(probe, n, inputs=[tables, wp.array(us.astype(np.float32), dtype=float, device=device),
                                 wp.array(rgbs, dtype=wp.vec3, device=device)], outputs=outs, device=device)
@@ -117,7 +120,7 @@ def test_device_spectral_functions(device):
     strata = np.floor((lam - 380.0) / 85.0)
     np.testing.assert_array_equal(strata, np.tile(np.arange(4), (len(lam), 1)))
     np.testing.assert_allclose(np.diff(lam, axis=1), 85.0, atol=1e-3)
-    for i in range(0, len(lam), 97):
+    for i in list(range(0, len(lam), 97)) + list(range(7)):
         c = rgbs[i % len(rgbs)]
         np.testing.assert_allclose(refl[i], S.spd_eval(S.rgb_to_spd(c), lam[i]), atol=2e-5)
         np.testing.assert_allclose(illum[i], S.spd_eval(S.rgb_to_spd(c, True), lam[i]), rtol=1e-4, atol=1e-9)
