@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .subdivision import loop_subdivide, vertex_normals
+from .subdivision import consistent_winding, loop_subdivide, vertex_normals
 
 MAX_SUBDIV_TRIANGLES = 1 << 25  # Loop levels are capped so that a mesh stays below ~33M triangles
 
@@ -169,7 +169,14 @@ def refine_mesh(shape, diagnostics, P, tris, N, uv, levels) -> TriangleMesh:
         diagnostics.warning(_loc(shape, "nsubdivlevels", "integer"),
                             f"nsubdivlevels {levels} would make {len(tris) * 4**levels} triangles; using {cap}")
         levels = cap
-    if levels > 0 or dmap:
+    if dmap and levels < 1:
+        # LuxRender's Refine returns early below one level: the map is never applied
+        diagnostics.warning(_loc(shape, "displacementmap", "string"),
+                            "displacementmap needs nsubdivlevels >= 1 (as in LuxRender 0.8); not applied")
+    if levels > 0 and not consistent_winding(tris):
+        diagnostics.warning(shape.loc, "inconsistent vertex winding in mesh: not subdivided (as LuxRender)")
+        levels = 0
+    if levels > 0:
         sharp = bool(ps.find_bool("dmsharpboundary", False))
         P, tris, uv = loop_subdivide(P, tris, uv, levels, sharp_boundary=sharp)
         N = None  # cage normals do not survive refinement
@@ -190,7 +197,8 @@ def _displace(shape, diagnostics, dmap, P, tris, uv):
         diagnostics.warning(loc, f'displacement map texture "{dmap}" was not found; no displacement')
         return P
     world = (np.c_[P, np.ones(len(P))] @ np.asarray(shape.world_from_object).T)[:, :3]
-    D = evaluate_float_texture(tex, world, uv if uv is not None else np.full((len(P), 2), 0.5))
+    # LuxRender evaluates the map at the vertex's world point with its uv, or (x, y) of that point
+    D = evaluate_float_texture(tex, world, uv if uv is not None else world[:, :2])
     if D is None:
         diagnostics.warning(loc, f'displacement map "{dmap}" (texture type "{tex.type}") cannot be evaluated '
                                  'on the host; no displacement')

@@ -2,9 +2,11 @@
 
 In: positions (N,3), triangles (M,3), optional per-vertex uv (N,2), a level count.
 Out: the refined (positions, triangles, uvs); each level splits every triangle in
-four. Rules follow the Loop scheme as LuxRender 0.8 uses it (`shapes/loopsubdiv.cpp`,
-pbrt-style): interior vertex weight beta = 3/16 (valence 3) or 3/(8k); boundary
-vertices 3/4 + 1/8 + 1/8 along the boundary; `sharp_boundary` keeps them fixed.
+four, and the result is pushed to the limit surface. Rules follow the Loop scheme as
+LuxRender 0.8 uses it (`shapes/loopsubdiv.cpp`, pbrt-style): interior vertex weight
+beta = 3/16 (valence 3) or 3/(8k); boundary vertices 3/4 + 1/8 + 1/8 along the
+boundary; limit masks gamma = 1/(k + 3/(8 beta)) and 3/5 + 1/5 + 1/5;
+`sharp_boundary` keeps boundary vertices fixed.
 """
 
 from __future__ import annotations
@@ -25,8 +27,15 @@ def loop_beta(valence: np.ndarray) -> np.ndarray:
     return np.where(valence == 3, 3.0 / 16.0, 3.0 / (8.0 * k))
 
 
-def _vertex_rule(attr, edges, boundary_edge, n_verts, sharp_boundary):
-    """New positions (or uvs) of the original vertices."""
+def loop_gamma(valence: np.ndarray) -> np.ndarray:
+    """Weight of each one-ring neighbour in the limit-position mask."""
+    k = np.maximum(valence, 1).astype(np.float64)
+    return 1.0 / (k + 3.0 / (8.0 * loop_beta(valence)))
+
+
+def _vertex_rule(attr, edges, boundary_edge, n_verts, sharp_boundary, limit=False):
+    """New positions (or uvs) of the original vertices; with limit=True, their
+    positions on the limit surface (interior weight gamma, boundary 3/5, 1/5, 1/5)."""
     a, b = edges[:, 0], edges[:, 1]
     dim = attr.shape[1]
     ring = np.zeros((n_verts, dim))
@@ -35,7 +44,7 @@ def _vertex_rule(attr, edges, boundary_edge, n_verts, sharp_boundary):
     np.add.at(ring, b, attr[a])
     np.add.at(valence, a, 1)
     np.add.at(valence, b, 1)
-    beta = loop_beta(valence)[:, None]
+    beta = (loop_gamma(valence) if limit else loop_beta(valence))[:, None]
     out = (1.0 - valence[:, None] * beta) * attr + beta * ring
     out[valence == 0] = attr[valence == 0]
     # boundary vertices: only their two boundary neighbours count
@@ -48,7 +57,8 @@ def _vertex_rule(attr, edges, boundary_edge, n_verts, sharp_boundary):
     np.add.at(bcount, bb, 1)
     on_boundary = bcount > 0
     regular = bcount == 2
-    out[regular] = 0.75 * attr[regular] + 0.125 * bring[regular]
+    w = 0.2 if limit else 0.125
+    out[regular] = (1.0 - 2.0 * w) * attr[regular] + w * bring[regular]
     fixed = on_boundary & (~regular | sharp_boundary)  # corners of non-manifold fans stay put
     out[fixed] = attr[fixed]
     return out
@@ -66,12 +76,35 @@ def _edge_rule(attr, tris, edges, side_edge, counts):
     return out
 
 
-def loop_subdivide(positions, tris, uvs=None, levels: int = 1, sharp_boundary: bool = False):
-    """Apply `levels` Loop steps; returns (positions, triangles, uvs|None)."""
+def consistent_winding(tris) -> bool:
+    """False when some edge is used twice in the same direction (LuxRender then
+    refuses to subdivide: "Inconsistent vertex winding in mesh")."""
+    t = np.asarray(tris, np.int64)
+    if len(t) == 0:
+        return True
+    sides = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    return len(np.unique(sides, axis=0)) == len(sides)
+
+
+def push_to_limit(positions, tris, uvs=None, sharp_boundary: bool = False):
+    """Move every vertex to its position on the Loop limit surface (uv alike)."""
+    pos = np.asarray(positions, np.float64)
+    edges, _, counts = _edges(np.asarray(tris, np.int64))
+    boundary_edge = counts != 2
+    pos = _vertex_rule(pos, edges, boundary_edge, len(pos), sharp_boundary, limit=True)
+    if uvs is not None:
+        uvs = _vertex_rule(np.asarray(uvs, np.float64), edges, boundary_edge, len(pos), sharp_boundary, limit=True)
+    return pos, uvs
+
+
+def loop_subdivide(positions, tris, uvs=None, levels: int = 1, sharp_boundary: bool = False, limit: bool = True):
+    """Apply `levels` Loop steps, then (limit=True, as LuxRender does) push the
+    vertices to the limit surface; returns (positions, triangles, uvs|None)."""
     pos = np.asarray(positions, np.float64)
     tri = np.asarray(tris, np.int64)
     uv = None if uvs is None else np.asarray(uvs, np.float64)
-    for _ in range(max(int(levels), 0)):
+    levels = max(int(levels), 0)
+    for _ in range(levels):
         if len(tri) == 0:
             break
         n = len(pos)
@@ -90,6 +123,8 @@ def loop_subdivide(positions, tris, uvs=None, levels: int = 1, sharp_boundary: b
         v0, v1, v2 = tri[:, 0], tri[:, 1], tri[:, 2]
         tri = np.concatenate([np.stack([v0, e01, e20], 1), np.stack([e01, v1, e12], 1),
                               np.stack([e20, e12, v2], 1), np.stack([e01, e12, e20], 1)])
+    if limit and levels > 0 and len(tri):
+        pos, uv = push_to_limit(pos, tri, uv, sharp_boundary)
     return pos, tri.astype(np.int32), uv
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from luxwarp.geometry.shapes import build_shape
-from luxwarp.geometry.subdivision import loop_beta, loop_subdivide, vertex_normals
+from luxwarp.geometry.subdivision import loop_beta, loop_gamma, loop_subdivide, vertex_normals
 from luxwarp.lxs.errors import Diagnostics, FileLoc
 from luxwarp.lxs.params import Param, ParamSet
 from luxwarp.scene.description import Shape, Texture
@@ -48,17 +48,32 @@ def test_counts_tetra():
 
 
 def test_first_step_weights():
-    p, _, _ = loop_subdivide(TETRA_P, TETRA_T, levels=1)
+    p, _, _ = loop_subdivide(TETRA_P, TETRA_T, levels=1, limit=False)
     # valence-3 vertex: (1 - 3*3/16) v + 3/16 * sum(neighbours); tetra neighbours sum to -v
     np.testing.assert_allclose(p[0], (1 - 9 / 16) * TETRA_P[0] + 3 / 16 * (-TETRA_P[0]))
     assert loop_beta(np.array([3, 6]))[1] == pytest.approx(3 / 48)
+    # limit mask of a regular (valence 6) vertex: gamma = 1/(6 + 3/(8/16)) = 1/12
+    assert loop_gamma(np.array([6]))[0] == pytest.approx(1 / 12)
+
+
+def test_limit_push_matches_deep_subdivision():
+    """LuxRender pushes the final vertices to the limit surface: one step + limit must land
+    where many raw steps converge (even vertices keep their indices across levels)."""
+    for p0, t0 in ((TETRA_P, TETRA_T), cube()):
+        lim, _, _ = loop_subdivide(p0, t0, levels=1)
+        deep, _, _ = loop_subdivide(p0, t0, levels=6, limit=False)
+        n = len(lim)
+        raw, _, _ = loop_subdivide(p0, t0, levels=1, limit=False)
+        err_raw = np.abs(raw - deep[:n]).max()
+        err_lim = np.abs(lim - deep[:n]).max()
+        assert err_lim < 0.02 * err_raw and err_lim < 2e-3
 
 
 def test_closed_meshes_converge_smoothly():
     for p0, t0 in ((TETRA_P, TETRA_T), cube()):
         vols, angles = [], []
         for lv in range(5):
-            p, t, _ = loop_subdivide(p0, t0, levels=lv)
+            p, t, _ = loop_subdivide(p0, t0, levels=lv, limit=False)
             vols.append(volume(p, t))
             angles.append(max_dihedral(p, t))
         steps = np.abs(np.diff(vols))
@@ -94,7 +109,7 @@ def test_boundary_rules():
     p, t, uv = loop_subdivide(p0, t0, uvs=p0[:, :2] / 4, levels=2)
     assert np.allclose(p[:, 2], 0)  # planar stays planar
     # straight boundary edges stay on their line; boundary vertices move only along it
-    p1, _, _ = loop_subdivide(p0, t0, levels=1)
+    p1, _, _ = loop_subdivide(p0, t0, levels=1, limit=False)
     # side x = 0 after one step: 3 non-corner vertices stay (3/4 v + 1/8 + 1/8 along the side),
     # 4 boundary edge midpoints are added, the 2 corners are pulled inward
     assert np.isclose(p1[:, 0], 0).sum() == 7
@@ -110,7 +125,7 @@ def test_boundary_rules():
 
 def test_single_triangle_sharp_keeps_corners():
     tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
-    p, _, _ = loop_subdivide(tri, [[0, 1, 2]], levels=1, sharp_boundary=True)
+    p, _, _ = loop_subdivide(tri, [[0, 1, 2]], levels=1, sharp_boundary=True, limit=False)
     np.testing.assert_allclose(p[:3], tri)
     np.testing.assert_allclose(sorted(map(tuple, p[3:])), sorted([(0.5, 0, 0), (0.5, 0.5, 0), (0, 0.5, 0)]))
 
@@ -166,3 +181,23 @@ def test_runaway_levels_are_capped(monkeypatch):
     (m,) = build_shape(shape_with("mesh", {("point", "P"): p.ravel(), ("integer", "indices"): t.ravel() * 1.0,
                                            ("integer", "nsubdivlevels"): np.array([9.0])}), ".", d)
     assert m.triangle_count == 12 * 16 and "using 2" in d.warnings[0].message
+
+
+def test_inconsistent_winding_is_not_subdivided():
+    p, t = cube()
+    t = t.copy()
+    t[0] = t[0][[0, 2, 1]]  # one face flipped: its edges run the same way as a neighbour's
+    d = Diagnostics()
+    (m,) = build_shape(shape_with("mesh", {("point", "P"): p.ravel(), ("integer", "indices"): t.ravel() * 1.0,
+                                           ("integer", "nsubdivlevels"): np.array([2.0])}), ".", d)
+    assert m.triangle_count == 12 and "winding" in d.warnings[0].message
+
+
+def test_displacement_needs_a_subdivision_level():
+    p, t = cube()
+    tex = Texture(kind="texture", type="constant", params=ParamSet(), loc=FileLoc("s.lxs", 1, 1), name="d")
+    d = Diagnostics()
+    (m,) = build_shape(shape_with("mesh", {("point", "P"): p.ravel(), ("integer", "indices"): t.ravel() * 1.0,
+                                           ("string", "displacementmap"): ["d"]}, {"displacementmap": tex}), ".", d)
+    np.testing.assert_allclose(m.positions, p)  # LuxRender applies nothing below one level
+    assert "nsubdivlevels" in d.warnings[0].message
