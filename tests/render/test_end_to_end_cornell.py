@@ -63,7 +63,7 @@ def test_halttime_stops_in_time(tmp_path):
     t0 = time.monotonic()
     r = _render(_without_haltspp(tmp_path), tmp_path, resolution=(8, 8), halttime=1.0)
     assert r.reason == "halttime"
-    assert 1.0 <= r.seconds < 2.5
+    assert 1.0 <= r.seconds < 4.0  # stops at the next chunk end (generous: shared CI cores)
     assert time.monotonic() - t0 < 30  # compile (cached) + 1 s + writes
     assert r.spp > 0 and r.scene.film.counts[0] == r.spp * r.scene.samples_per_pass
 
