@@ -35,6 +35,21 @@ def sample_wavelengths(u: float) -> wp.vec4:
                    LAMBDA_MIN + 85.0 * (2.0 + f), LAMBDA_MIN + 85.0 * (3.0 + f))
 
 
+@wp.struct
+class SampledWavelengths:
+    lam: wp.vec4  # nm
+    pdf: float  # density of each wavelength: 1/340 per nm (uniform over 380-720 nm)
+
+
+@wp.func
+def sampled_wavelengths(u: float) -> SampledWavelengths:
+    """sample_wavelengths with its pdf (the XYZ scale 340/4 = 1 / (4 pdf))."""
+    sw = SampledWavelengths()
+    sw.lam = sample_wavelengths(u)
+    sw.pdf = 1.0 / LAMBDA_RANGE
+    return sw
+
+
 @wp.func
 def cmf_at(tables: SpectrumTables, lam: float) -> wp.vec3:
     x = lam - CMF_START
