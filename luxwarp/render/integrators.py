@@ -56,8 +56,8 @@ def integrator_settings(description, diagnostics) -> IntegratorSettings:
         s.shadowraycount = max(1, int(param(ent, "shadowraycount", 1)))
         strategy = param(ent, "lightstrategy", None) or param(ent, "strategy", "auto")
         s.lightstrategy = str(strategy)
-    elif kind == "directlighting":
-        s.maxdepth = 5
+    elif ent is not None:
+        _substitute_depth(s, ent, requested)
     if s.lightstrategy not in ("auto", "one", "all"):
         diagnostics.warn_once(("lightstrategy", s.lightstrategy), loc,
                               f'light strategy "{s.lightstrategy}" is not supported yet; using "auto"')
@@ -69,6 +69,25 @@ def integrator_settings(description, diagnostics) -> IntegratorSettings:
         diagnostics.warn_once(("volume-integrator",), getattr(vol, "loc", None),
                               "volume integrators and media are not supported yet; ignored")
     return s
+
+
+def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
+    """Depth and light strategy of an integrator run as path: the closest 0.8
+    parameters (bidirectional: eyedepth; distributedpath: its deepest branch;
+    exphotonmap: maxdepth) so the substitute renders about as deep as asked."""
+    if requested == "bidirectional":
+        s.maxdepth = int(param(ent, "eyedepth", 8))
+    elif requested == "distributedpath":
+        s.maxdepth = max(int(param(ent, name, d)) for name, d in (
+            ("diffusereflectdepth", 3), ("diffuserefractdepth", 5), ("glossyreflectdepth", 2),
+            ("glossyrefractdepth", 5), ("specularreflectdepth", 2), ("specularrefractdepth", 5)))
+    elif requested in ("exphotonmap", "igi"):
+        s.maxdepth = int(param(ent, "maxdepth", 5))
+    if requested in ("bidirectional", "distributedpath"):
+        s.lightstrategy = str(param(ent, "strategy", "auto"))
+    elif requested == "exphotonmap":
+        s.lightstrategy = str(param(ent, "lightstrategy", None) or param(ent, "strategy", "auto"))
+        s.shadowraycount = max(1, int(param(ent, "shadowraycount", 1)))
 
 
 def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int):

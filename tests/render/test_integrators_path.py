@@ -129,6 +129,9 @@ def test_integrator_settings_and_substitutes():
         s, diag = _settings(f'SurfaceIntegrator "{other}"')
         assert s.type == "path" and s.requested == other
         assert sum(other in w.message for w in diag.warnings) == 1
+    s, _ = _settings('SurfaceIntegrator "bidirectional" "integer eyedepth" [6] "string strategy" ["one"]')
+    assert (s.maxdepth, s.lightstrategy) == (6, "one")
+    assert _settings('SurfaceIntegrator "distributedpath"')[0].maxdepth == 5
     s, diag = _settings('SurfaceIntegrator "path" "string lightstrategy" ["powerimp"]')
     assert s.lightstrategy == "auto"
 
