@@ -1,7 +1,7 @@
 """Materials and colour textures -> the device MaterialTable (kernels/materials.py).
 
 matte (Kd, sigma) is rendered as LuxRender 0.8 does; null passes rays through;
-every other material type is rendered as matte from its Kd-like colour (one
+every other material type is rendered as matte from its Kd-like colour (capped at 0.9; one
 warning per type) until the materials issue. Colour textures give their
 constant value where they have one, else a neutral grey (one warning per type).
 Also the small parameter readers the other host builders share.
@@ -167,7 +167,8 @@ class MaterialBuilder:
             return cols[0] * (1.0 - t) + cols[1] * t
         for name in KD_LIKE:
             if param(m, name, None) is not None:
-                return np.clip(color_value(m, name, DEFAULT_KD, self.diagnostics), 0.0, 1.0)
+                # capped at 0.9: mirrors and glass (Kr = Kt = 1) must not become lossless diffusers
+                return np.clip(color_value(m, name, DEFAULT_KD, self.diagnostics), 0.0, DEFAULT_KD)
         return np.full(3, DEFAULT_KD)
 
     @property
