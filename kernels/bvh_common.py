@@ -20,6 +20,19 @@ wp.set_module_options({"enable_backward": False})
 STACK_SIZE = wp.constant(192)
 StackVec = wp.types.vector(length=192, dtype=wp.int32)
 
+
+
+# An uninitialised stack: a value-constructed vector would zero 768 bytes per traced ray.
+@wp.func_native(
+    """
+union Uninit { wp::vec_t<192, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
+Uninit u;
+return u.v;
+"""
+)
+def new_stack() -> StackVec: ...
+
+
 FLT_BIG = wp.constant(3.0e38)
 MAX_LEAF_SIZE = 15  # leaf counts live in 4 bits of the encoded reference
 MAX_SLOTS = 1 << 27  # primitives per tree, so that first*16+cnt fits an int32

@@ -6,14 +6,11 @@ nodes with both child boxes in the parent; one stack for both levels.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import FLT_BIG, STACK_SIZE, StackVec, safe_inverse, slab_entry
+from luxwarp.kernels.bvh_common import FLT_BIG, STACK_SIZE, new_stack, safe_inverse, slab_entry
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
-try:  # engineer H5's analytic quadrics; the sphere-only stand-in until that module exists
-    from luxwarp.kernels.quadrics import intersect_quadric
-except ImportError:
-    from luxwarp.kernels.bvh_quadric_standin import intersect_quadric
+from luxwarp.kernels.quadrics import intersect_quadric
 
 wp.set_module_options({"enable_backward": False})
 
@@ -99,7 +96,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
     hit.t = -1.0
     hit.inst = -1
     best_t = tmax
-    stack = StackVec()
+    stack = new_stack()
     sp = int(0)
     inv_d = safe_inverse(d)
     o_scaled = wp.cw_mul(o, inv_d)

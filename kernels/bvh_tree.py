@@ -12,6 +12,7 @@ from luxwarp.kernels import bvh_build, bvh_ploc, bvh_refit
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
+MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC halves the clusters in a few rounds
 
 
 @dataclass
@@ -34,7 +35,7 @@ def _morton_bits(n_seg):
     return bits, seg_bits
 
 
-def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=16):
+def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=8):
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
     method "ploc" (default; falls back to "lbvh" if its depth could threaten the traversal stack) or "lbvh"."""
     n = lower.shape[0]
@@ -135,6 +136,8 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device):
         n_next, merges = (int(v) for v in counts.numpy())
         if merges == 0:
             break
+        if len(rounds) >= MAX_PLOC_ROUNDS:  # pathological input (should not happen): the caller uses LBVH
+            return None, 1 << 30
         rounds.append((n + created, merges))
         created += merges
         n_cur = n_next

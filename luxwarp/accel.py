@@ -142,15 +142,11 @@ def motion_box(inst, lo, hi):
 
 
 def _default_quadric_bounds(kind, params):
-    """Object-space box of a quadric when the caller gave none: engineer H5's helper when present, else the
-    full sphere of radius params[0] (the stand-in's shape)."""
-    try:
-        from luxwarp.geometry.shapes import quadric_bounds
-    except ImportError:
-        r = abs(float(params[0]))
-        return np.array([-r, -r, -r]), np.array([r, r, r])
-    lo, hi = quadric_bounds(int(kind), np.asarray(params))
-    return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    """Object-space box of a quadric when the caller gave none (engineer H5's geometry helper)."""
+    from luxwarp.geometry.quadrics_host import quadric_bounds
+
+    box = np.asarray(quadric_bounds(int(kind), np.asarray(params, np.float32)), dtype=np.float64)
+    return box[0], box[1]
 
 
 class Accel:
@@ -209,10 +205,27 @@ def build_accel(device, meshes, quadrics=None, instances=None, max_leaf=None):
     with wp.ScopedDevice(device):
         points = wp.array(pts, dtype=wp.vec3)
         indices = wp.array(idx, dtype=wp.int32)
-        seg_d = wp.array(seg, dtype=wp.int32)
+        seg_d = wp.array(seg, dtype=wp.int32) if len(meshes) > 1 else None
         seg_first_d = wp.array(seg_first, dtype=wp.int32)
-        blas = build_blas_device(points, indices, seg_d, seg_first_d, len(meshes), max_leaf)
-        return _finish(device, blas, meshes, quadrics, instances)
+        return build_accel_from_device(device, points, indices, seg_d, seg_first_d, len(meshes), quadrics,
+                                       instances, max_leaf, meshes)  # fmt: skip
+
+
+def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n_meshes=1, quadrics=None,
+                            instances=None, max_leaf=None, meshes=None):  # fmt: skip
+    """build_accel from arrays already on the device: points (vec3), indices (int32, 3 per triangle, into
+    the concatenated points), seg (mesh id per triangle, nondecreasing; None = all mesh 0), seg_first (first
+    triangle of each mesh). This is what benchmarks/bvh.py times."""
+    import warp as wp
+
+    with wp.ScopedDevice(device):
+        n = indices.shape[0] // 3
+        if seg is None:
+            seg = wp.zeros(max(n, 1), dtype=wp.int32)
+        if seg_first is None:
+            seg_first = wp.zeros(1, dtype=wp.int32)
+        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf)
+        return _finish(device, blas, meshes if meshes is not None else [None] * n_meshes, quadrics, instances)
 
 
 def _concatenate(meshes):

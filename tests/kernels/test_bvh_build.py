@@ -1,0 +1,148 @@
+"""BVH construction: tree invariants (every primitive in exactly one leaf of its own mesh, child boxes
+contain their primitives), both builders (PLOC, LBVH), SAH cost against a recorded bound, and deep or
+degenerate inputs (everything at one point, huge and tiny triangles, 100k copies of one triangle): no stack
+overflow, bounded depth, correct hits."""
+
+import numpy as np
+import pytest
+import warp as wp
+
+from luxwarp.accel import MeshInput, build_accel
+from luxwarp.kernels import bvh_build
+from luxwarp.kernels.bvh_common import STACK_SIZE
+from luxwarp.kernels.bvh_intersect import intersect_closest
+from luxwarp.kernels.bvh_traverse import Hit
+from luxwarp.kernels.bvh_tree import build_tree, tree_stats, tree_to_numpy
+
+
+def trace(accel, o, d, device):
+    n = len(o)
+    args = [accel.device_struct(), wp.array(o, dtype=wp.vec3, device=device), wp.array(d, dtype=wp.vec3, device=device),
+            wp.zeros(n, dtype=float, device=device), wp.full(n, 1.0e30, dtype=float, device=device),
+            wp.zeros(n, dtype=float, device=device)]  # fmt: skip
+    out = wp.zeros(n, dtype=Hit, device=device)
+    wp.launch(intersect_closest, n, inputs=args, outputs=[out], device=device)
+    return out.numpy()
+
+
+def boxes_tree(lo, hi, seg, n_seg, device, method):
+    return build_tree(wp.array(lo, dtype=wp.vec3, device=device), wp.array(hi, dtype=wp.vec3, device=device),
+                      wp.array(seg, dtype=wp.int32, device=device), n_seg, device, method=method)  # fmt: skip
+
+
+def collect_leaves(tree, root):
+    """Slots reached from root, with the boxes of the leaves that hold them."""
+    boxes, child, _ = tree_to_numpy(tree)
+    slots, leaf_boxes, stack = [], [], [(root, None)]
+    while stack:
+        ref, box = stack.pop()
+        if ref >= 0:
+            stack += [(int(child[ref][c]), boxes[ref, c]) for c in range(2)]
+        else:
+            code = -ref - 1
+            for s in range(code >> 4, (code >> 4) + (code & 15)):
+                slots.append(s)
+                leaf_boxes.append(box)
+    return np.array(slots), leaf_boxes
+
+
+@pytest.mark.parametrize("method", ["ploc", "lbvh"])
+def test_tree_invariants_multi_segment(device, method):
+    rng = np.random.default_rng(0)
+    counts = [0, 1, 57, 2, 400]  # an empty mesh, a one-triangle mesh, ...
+    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
+    c = rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None] * 0.3  # overlapping meshes
+    e = rng.uniform(0.001, 0.2, (len(seg), 3))
+    lo, hi = (c - e).astype(np.float32), (c + e).astype(np.float32)
+    tree = boxes_tree(lo, hi, seg, len(counts), device, method)
+    order = tree.order.numpy()
+    roots = tree.roots.numpy()
+    assert roots[0] == -1
+    seen = []
+    for s, r in enumerate(roots):
+        if counts[s] == 0:
+            continue
+        slots, leaf_boxes = collect_leaves(tree, int(r))
+        prims = order[slots]
+        assert sorted(prims.tolist()) == np.nonzero(seg == s)[0].tolist()
+        for p, box in zip(prims, leaf_boxes):
+            if box is not None:
+                assert np.all(box[0] <= lo[p]) and np.all(box[1] >= hi[p])
+        seen += prims.tolist()
+    assert sorted(seen) == list(range(len(seg)))
+    np.testing.assert_allclose(tree.seg_lower.numpy()[2], lo[seg == 2].min(0))
+
+
+def test_ploc_sah_beats_lbvh_with_large_triangles(device):
+    """A large ground under many small triangles: Morton order alone puts the ground deep in the tree."""
+    rng = np.random.default_rng(1)
+    c = rng.uniform(-1, 1, (3000, 1, 3))
+    tris = np.concatenate([c + rng.normal(0, 0.02, (3000, 3, 3)), [[[-20, -20, -2], [20, -20, -2], [0, 20, -2]]]])
+    lo, hi = tris.min(1).astype(np.float32), tris.max(1).astype(np.float32)
+    seg = np.zeros(len(tris), np.int32)
+    sah = {m: tree_stats(t, int(t.roots.numpy()[0]))["sah"] for m in ("ploc", "lbvh")
+           for t in [boxes_tree(lo, hi, seg, 1, device, m)]}  # fmt: skip
+    assert sah["ploc"] < 0.5 * sah["lbvh"]
+    assert sah["ploc"] < 12.0  # recorded 7.2 (c_trav = c_isect = 1)
+
+
+def test_all_triangles_at_one_point(device):
+    n = 5000
+    pos = np.full((3 * n, 3), 0.25, np.float32)
+    accel = build_accel(device, [MeshInput(pos, np.arange(3 * n, dtype=np.int32).reshape(-1, 3))])
+    st = accel.stats()
+    assert st["depth"] < STACK_SIZE // 2
+    o = np.array([[0.25, 0.25, -1.0], [0.0, 0.0, -1.0]], np.float32)
+    h = trace(accel, o, np.array([[0, 0, 1], [0.25, 0.25, 1.25]], np.float32), device)
+    assert np.all(h["hit"] == 0)  # degenerate triangles are never hit
+    assert accel.overflow_count() == 0
+
+
+def test_copies_of_one_triangle(device):
+    n = 100_000
+    tri = np.array([[0, 0, 1], [1, 0, 1], [0, 1, 1]], np.float32)
+    pos = np.tile(tri, (n, 1))
+    accel = build_accel(device, [MeshInput(pos, np.arange(3 * n, dtype=np.int32).reshape(-1, 3))])
+    assert accel.stats()["depth"] < STACK_SIZE // 2
+    o = np.array([[0.2, 0.2, 0.0], [0.9, 0.9, 0.0]], np.float32)
+    h = trace(accel, o, np.array([[0, 0, 1], [0, 0, 1]], np.float32), device)
+    assert h["hit"][0] == 1 and h["t"][0] == pytest.approx(1.0) and 0 <= h["prim"][0] < n
+    assert h["hit"][1] == 0
+    assert accel.overflow_count() == 0
+
+
+def test_huge_and_tiny_triangles(device):
+    rng = np.random.default_rng(2)
+    tiny = rng.uniform(-1, 1, (2000, 1, 3)) + rng.normal(0, 1e-5, (2000, 3, 3))
+    huge = np.array([[[-1e5, -1e5, -3], [1e5, -1e5, -3], [0, 1e5, -3]], [[-1e5, 5, -1e5], [1e5, 5, -1e5], [0, 5, 1e5]]])
+    tris = np.concatenate([tiny, huge]).astype(np.float32)
+    accel = build_accel(device, [MeshInput(tris.reshape(-1, 3), np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3))])
+    # rays at the tiny triangles' centroids from above, and rays that can only hit the huge ones
+    cen = tris[:200].astype(np.float64).mean(1)
+    o = np.concatenate([cen + [0, 0, 4], [[0, 0, 0], [0, 0, 0]]]).astype(np.float32)
+    d = np.concatenate([np.tile([[0, 0, -1]], (200, 1)), [[0, 0, -1], [0, 1, 0]]]).astype(np.float32)
+    h = trace(accel, o, d, device)
+    assert h["hit"][-2] == 1 and h["t"][-2] == pytest.approx(3.0) and h["prim"][-2] == 2000
+    assert h["hit"][-1] == 1 and h["t"][-1] == pytest.approx(5.0) and h["prim"][-1] == 2001
+    # each tiny triangle is hit (by itself or by another tiny one in front of it)
+    assert np.all(h["hit"][:200] == 1) and np.all(h["t"][:200] <= 4.0 + 1e-4)
+    assert accel.overflow_count() == 0
+
+
+def test_lbvh_depth_bound_by_construction(device):
+    """Keys identical except in the last bit of a long chain: the Karras tree depth stays <= 64 + log2(n)."""
+    n = 4096
+    lo = np.zeros((n, 3), np.float32)
+    lo[:, 0] = np.ldexp(1.0, -np.arange(n) % 60).astype(np.float32)  # exponentially clustered centroids
+    tree = boxes_tree(lo, lo + 1e-3, np.zeros(n, np.int32), 1, device, "lbvh")
+    assert tree_stats(tree, int(tree.roots.numpy()[0]))["depth"] <= 64 + 13
+
+
+def test_triangle_bounds_kernel(device):
+    pts = np.array([[0, 0, 0], [1, 2, 3], [-1, 5, 0.5]], np.float32)
+    lo = wp.zeros(1, dtype=wp.vec3, device=device)
+    hi = wp.zeros(1, dtype=wp.vec3, device=device)
+    wp.launch(bvh_build.compute_triangle_bounds, 1, inputs=[wp.array(pts, dtype=wp.vec3, device=device),
+              wp.array([0, 1, 2], dtype=wp.int32, device=device)], outputs=[lo, hi], device=device)  # fmt: skip
+    np.testing.assert_allclose(lo.numpy()[0], [-1, 0, 0])
+    np.testing.assert_allclose(hi.numpy()[0], [1, 5, 3])
