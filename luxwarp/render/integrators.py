@@ -125,6 +125,8 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
     if order is None:
         x0, x1, y0, y1 = (int(v) for v in extent)
         order = wp.array(np.arange((x1 - x0) * (y1 - y0), dtype=np.int32), dtype=int, device=device)
+    if int(spp) <= 0 or order.shape[0] == 0:
+        return
     ip = integrator_params(settings, scene, extent, sample_start, spp)
     kernel = render_direct if settings.type == "directlighting" else render_path
     wp.launch(kernel, dim=order.shape[0] * int(spp),
