@@ -331,11 +331,18 @@ def trace_one(accel, device, o, d, tmin, tmax):
 
 
 def _pixel_order(sampler, film, device):
-    """The pixel sampler's visit order of one pass, as a device array (a pure-function
-    sampler makes the image independent of it; it sets the memory access pattern)."""
+    """The pixel sampler's visit order of one pass, as a device array.
+
+    Samples are a pure function of (pixel, sample index, seed), so an order that
+    visits every pixel once (vegas, linear, tile, hilbert) gives the same image in
+    any order: use row-major, which keeps neighbouring GPU threads on neighbouring
+    pixels (a shuffled order makes every warp's camera rays incoherent). Orders that
+    repeat or miss pixels (the lowdiscrepancy pixel sampler) are kept as they are."""
     import warp as wp
 
     order = np.asarray(sampler.pixel_order(film.sample_extent), np.int32)
+    if len(order) == film.samples_per_pass and np.array_equal(np.sort(order), np.arange(len(order))):
+        order = np.arange(len(order), dtype=np.int32)
     return wp.array(order, dtype=int, device=device)
 
 
