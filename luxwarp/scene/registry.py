@@ -44,6 +44,9 @@ def _apply_support(spec: TypeSpec) -> None:
     if st is not None:
         spec.status, spec.substitute, note = st
         spec.note = f"{spec.note}; {note}" if spec.note else note
+    noted = support.type_warning(spec.category, spec.name)
+    if noted is not None:
+        spec.warning, spec.warning_key = noted
     for p in spec.params.values():  # aliases share their target's ParamSpecs
         ps = support.param_status(spec.category, spec.canonical, p.name)
         if ps is not None:

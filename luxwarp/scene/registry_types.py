@@ -209,6 +209,8 @@ class TypeSpec:
     texture_classes: tuple = ()  # textures: the classes ("float", "color", "fresnel") it may be declared as
     doc: str = ""
     era: str = "0.8"  # "0.8", "1.x", "pre-0.8" (LuxRender 0.1-0.7 names) or "other" (non-Lux exporters)
+    warning: str = ""  # supported, but warned about once (luxwarp.scene.support.NOTED_TYPES)
+    warning_key: tuple | None = None  # the key of that warn_once (None: one per registry type)
 
     @property
     def canonical(self) -> str:

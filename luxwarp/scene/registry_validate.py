@@ -59,6 +59,8 @@ def _check_type(spec: TypeSpec, loc, diagnostics) -> None:
         diagnostics.warn_once(key, loc, f"{what} is accepted but ignored: {spec.note}")
     elif spec.era == "doc":
         diagnostics.warn_once(key, loc, f'{what} is read as "{spec.canonical}" ({spec.note})')
+    elif spec.warning:  # supported, with one warning that says how (it covers the era too)
+        diagnostics.warn_once(spec.warning_key or key, loc, f"{_owner(spec)}: {spec.warning}")
     elif era:
         target = f' and read as "{spec.canonical}"' if spec.alias_of else ""
         diagnostics.warn_once(key, loc, f"{_owner(spec)} is {era}, not in LuxRender 0.8: "
@@ -246,7 +248,7 @@ def _type_line(spec: TypeSpec) -> str:
     if spec.era != "0.8":
         bits.append(f"[{spec.era}]")
     status = spec.status if spec.status != SUBSTITUTED else f"substituted by {spec.substitute}"
-    bits.append(f"-- {status}")
+    bits.append(f"-- {status}" + (f" ({spec.warning})" if spec.warning else ""))
     return " ".join(bits)
 
 

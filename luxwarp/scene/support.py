@@ -15,8 +15,6 @@ _LIGHTS_LATER = "until the lights issue"
 
 # (category, type) -> (substitute, note): accepted, rendered with the substitute (warns once)
 SUBSTITUTED_TYPES = {
-    ("camera", "realistic"): ("perspective", "LuxRender 0.8's realistic camera is non-functional "
-                                             "(it renders black)"),
     ("sampler", "metropolis"): ("random", "until the Metropolis sampler issue"),
     ("sampler", "erpt"): ("random", "until the Metropolis sampler issue"),
     ("surfaceintegrator", "bidirectional"): ("path", "until the bidirectional integrator issue"),
@@ -56,8 +54,6 @@ _TEXTURES_LATER = "rendered as a neutral grey or its constant value until the te
 # (category, type) -> note: accepted into the description, not rendered (warns once)
 UNSUPPORTED_TYPES = {
     ("light", "area"): 'LuxRender 0.8 has no LightSource "area" (use AreaLightSource "area"); skipped',
-    ("shape", "plane"): "not a LuxRender shape (written by the yet-another-tracer exporter); skipped",
-    ("shape", "box"): "not a LuxRender shape (written by the skolz-cg exporter); skipped",
     ("volume", "homogeneous"): "volume regions are ignored until the volumes issue",
     ("volume", "homogenous"): "volume regions are ignored until the volumes issue",
     ("volume", "exponential"): "volume regions are ignored until the volumes issue",
@@ -66,6 +62,20 @@ UNSUPPORTED_TYPES = {
     ("medium", "clear"): "media are ignored until the volumes issue",
     ("medium", "homogeneous"): "media are ignored until the volumes issue",
     ("medium", "heterogeneous"): "media are ignored until the volumes issue",
+}
+
+# (category, type) -> (note, warning key): supported, but rendered in a way the user should
+# know of (warns once). The key is the one the renderer's own warning uses (camera.py,
+# geometry/shapes.py), so that a render sharing the Diagnostics says it once.
+NOTED_TYPES = {
+    ("camera", "realistic"): ("LuxRender 0.8's realistic camera is not functional (every camera ray is "
+                              "rejected): luxwarp renders it black as 0.8 does; use \"perspective\"", None),
+    # PLANE_HALF_SIZE of luxwarp.geometry.shapes (tests/scene/test_registry_support.py checks it)
+    ("shape", "plane"): ("not a LuxRender 0.8 shape (written by the yet-another-tracer and skolz-cg "
+                         "exporters): rendered as a square of half-size 10000", ("plane",)),
+    ("shape", "box"): ("not a LuxRender shape (written by the skolz-cg exporter): accepted as an "
+                       "axis-aligned box of width x height x depth centred at the origin", None),
+    ("shape", "torus"): ("rendered as a fine triangle mesh", ("torus",)),
 }
 
 # (category, type or "*", param) -> (status, note); "*" = every type of the category
@@ -122,6 +132,11 @@ def type_status(category: str, name: str):
     if (category, name) in UNSUPPORTED_TYPES:
         return UNSUPPORTED, None, UNSUPPORTED_TYPES[(category, name)]
     return None
+
+
+def type_warning(category: str, name: str):
+    """(note, warning key or None) for a supported type that warns, or None."""
+    return NOTED_TYPES.get((category, name))
 
 
 def param_status(category: str, type_name: str, param: str):

@@ -1,0 +1,61 @@
+"""What luxwarp.scene.support says about types the renderer handles specially: one
+warning each at load (`--check`), no "substituted"/"skipped" claim that the renderer
+contradicts, and a render sharing the Diagnostics not repeating it."""
+
+from luxwarp.geometry.shapes import PLANE_HALF_SIZE, build_shape
+from luxwarp.lxs.errors import Diagnostics
+from luxwarp.scene import registry
+from luxwarp.scene.loader import load_string
+from luxwarp.scene.registry_types import SUPPORTED
+
+
+def _load(text):
+    d = Diagnostics()
+    desc = load_string(text, path="s.lxs", diagnostics=d)
+    return desc, d
+
+
+def test_realistic_camera_renders_black_as_08_not_substituted():
+    _, d = _load('Camera "realistic" "float filmdistance" [50]\nWorldBegin\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:1:1: warning: camera "realistic": LuxRender 0.8\'s realistic camera is not functional '
+        '(every camera ray is rejected): luxwarp renders it black as 0.8 does; use "perspective"']
+    spec = registry.lookup("camera", "realistic")
+    assert spec.status == SUPPORTED and spec.substitute is None
+    assert "substituted" not in registry.describe("camera")
+
+
+def test_box_is_a_supported_extra_and_built():
+    desc, d = _load('WorldBegin\nShape "box" "float width" [2]\nShape "box"\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:2:1: warning: shape "box": not a LuxRender shape (written by the skolz-cg exporter): '
+        'accepted as an axis-aligned box of width x height x depth centred at the origin']
+    parts = build_shape(desc.shapes[0], desc.base_dir, d)
+    assert len(d.warnings) == 1
+    assert parts[0].triangle_count == 12
+    assert parts[0].positions[:, 0].max() == 1.0  # width 2 -> x in [-1, 1]
+
+
+def test_plane_warns_once_at_load_and_not_again_when_built():
+    desc, d = _load('WorldBegin\nShape "plane" "normal N" [0 0 1]\nShape "plane"\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:2:1: warning: shape "plane": not a LuxRender 0.8 shape (written by the yet-another-tracer '
+        'and skolz-cg exporters): rendered as a square of half-size 10000']
+    assert f"{PLANE_HALF_SIZE:g}" == "10000"  # the note states the geometry's size
+    for shape in desc.shapes:
+        assert build_shape(shape, desc.base_dir, d)[0].triangle_count == 2
+    assert len(d.warnings) == 1  # geometry's own warning shares the key
+
+
+def test_torus_warns_once_at_load_and_not_again_when_built():
+    desc, d = _load('WorldBegin\nShape "torus"\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:2:1: warning: shape "torus": rendered as a fine triangle mesh']
+    assert build_shape(desc.shapes[0], desc.base_dir, d)
+    assert len(d.warnings) == 1
+
+
+def test_no_type_is_both_substituted_and_noted():
+    for spec in registry.all_specs():
+        assert not (spec.warning and spec.status != SUPPORTED), spec.name
+    assert all(registry.lookup("shape", n).status == SUPPORTED for n in ("box", "plane", "torus"))
