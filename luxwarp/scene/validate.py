@@ -1,5 +1,6 @@
 """Checks that need a whole built description: mesh index ranges and counts,
-referenced PLY files (missing, corrupt, truncated), film resolution.
+referenced PLY files (missing, corrupt, truncated), referenced asset files.
+(Film resolution and value counts are the registry's checks.)
 
 In: a `SceneDescription` and the `Diagnostics`; out: errors and warnings with
 the location of the offending statement or parameter, plus `triangle_count`
@@ -35,7 +36,6 @@ def validate_description(desc, diagnostics) -> None:
         check = _SHAPE_CHECKS.get(shape.type)
         if check is not None:
             check(shape, desc, diagnostics)
-    _check_film(desc.film, diagnostics)
     for entity in _asset_users(desc):
         _check_assets(entity, desc.base_dir, diagnostics)
 
@@ -65,15 +65,6 @@ def _all_shapes(desc):
     yield from (p for p in desc.portals if p not in desc.shapes)
 
 
-def _check_film(film, diagnostics) -> None:
-    if film is None:
-        return
-    for name in ("xresolution", "yresolution"):
-        p = film.params.params.get(("integer", name))
-        if p is not None and len(p.values) == 1 and int(p.values[0]) <= 0:
-            diagnostics.error(p.loc, f'film "{name}" must be positive, got {int(p.values[0])}')
-
-
 # -- meshes ---------------------------------------------------------------------------
 def _check_indices(shape, param_name, group, nverts, diagnostics):
     p = shape.params.params.get(("integer", param_name))
@@ -97,9 +88,8 @@ def _vertex_count(shape, diagnostics):
     if p is None:
         diagnostics.error(shape.loc, f'{shape.type}: missing vertex positions "point P"')
         return None
-    # wrong counts are errors (issue 2); LuxRender 0.8 logged them and dropped N / uv
-    if len(p.values) % 3:
-        diagnostics.error(p.loc, f'{shape.type}: "point P" has {len(p.values)} numbers, not a multiple of 3')
+    # wrong counts are errors (issue 2); LuxRender 0.8 logged them and dropped N / uv.
+    # (A "point P" count that is no multiple of 3 is the registry's error: not repeated here.)
     nverts = len(p.values) // 3
     normals = shape.params.params.get(("normal", "N"))
     if normals is not None and len(normals.values) != 3 * nverts:

@@ -320,7 +320,8 @@ def test_search_path_is_ignored_and_light_group_params_warn():
 @pytest.mark.parametrize("params,message", [
     ('"integer indices" [0 1 2 0] "point P" [0 0 0 1 0 0 0 1 0]',
      '"integer indices" has 4 values, not a multiple of 3'),
-    ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1]', '"point P" has 8 numbers, not a multiple of 3'),
+    ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1]', '"point P" [0 0 0 1 0 0 ...] of shape "trianglemesh": '
+     'expected a multiple of 3 numbers (points), got 8 numbers'),
     ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1 0] "normal N" [0 0 1]',
      '"normal N" has 3 numbers for 3 vertices (expected 9)'),
     ('"integer indices" [0 1 2] "point P" [0 0 0 1 0 0 0 1 0] "float uv" [0 0 1 0]',
@@ -331,6 +332,16 @@ def test_search_path_is_ignored_and_light_group_params_warn():
 def test_mesh_count_errors(params, message):
     errs = errors_of(f'WorldBegin\nShape "trianglemesh" {params}\nWorldEnd')
     assert any(message in e for e in errs), errs
+
+
+def test_count_and_resolution_errors_are_reported_once():
+    errs = errors_of('Film "fleximage" "integer xresolution" [-5] "integer yresolution" [0]\nWorldBegin\n'
+                     'Shape "trianglemesh" "integer indices" [0 1 1] "point P" [0 0 0 1 0 0 0 1]\nWorldEnd')
+    assert errs == [
+        '<string>:1:18: error: "integer xresolution" of film "fleximage" must be >= 1, got -5',
+        '<string>:1:45: error: "integer yresolution" of film "fleximage" must be >= 1, got 0',
+        '<string>:3:48: error: wrong number of values for "point P" [0 0 0 1 0 0 ...] of shape "trianglemesh": '
+        'expected a multiple of 3 numbers (points), got 8 numbers']
 
 
 def test_errors_in_included_files_note_the_include_chain(tmp_path):
