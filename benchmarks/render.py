@@ -15,12 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
 import tempfile
-import time
 
 # --------------------------------------------------------------------------------------------
 # the scene: a 2 m box (z up, front open), a 0.5 m square light under the ceiling, all matte

@@ -1,31 +1,14 @@
-"""SceneDescription -> DeviceScene: geometry grouped into BLASes and the
-acceleration structure, shading tables, camera, sampler and film, plus the
-launch/merge hooks the pass loop (driver.py) calls and the FLM resume hooks.
-
-Geometry grouping: every non-instanced world shape is transformed into world
-space and concatenated into ONE bottom-level BVH with an identity instance.
-Per-shape BLASes would overlap in world space (a Cornell box's walls, an
-exporter's one-shape-per-material meshes), so a ray would enter several BLASes
-and pay an instance transform for each; one SAH build over all world triangles
-has no overlap between shapes and is the better tree. ObjectDefinitions are
-built once (one BLAS each) and referenced by their instances.
+"""SceneDescription -> DeviceScene: shapes grouped into BLASes (GeometryTables),
+H3's acceleration structure, H7's shading tables and integrator, H6's camera and
+sampler, H4's film; plus the launch/merge hooks the pass loop (driver.py) calls
+and the output/FLM-resume hooks.
 """
 
 from __future__ import annotations
 
-import importlib.util
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
-
-
-def _have(module: str) -> bool:
-    """True when a teammate's module has landed (used to pick real part vs stand-in)."""
-    try:
-        return importlib.util.find_spec(module) is not None
-    except (ImportError, ValueError):
-        return False
 
 
 # --------------------------------------------------------------------------------------------
@@ -103,7 +86,15 @@ def _concat(parts):
 
 
 def build_geometry(description, diagnostics, build_shape=None) -> GeometryTables:
-    """Call H5's build_shape for every shape (each ObjectDefinition once) and group the parts."""
+    """Call H5's build_shape for every shape (each ObjectDefinition once) and group the parts.
+
+    Every non-instanced world triangle goes into ONE BLAS (meshes[0], in world space,
+    with an identity instance). Per-shape BLASes would overlap in world space (a
+    Cornell box's walls, an exporter's one-shape-per-material meshes): a ray would
+    enter several BLASes and pay an instance transform for each, while one SAH/LBVH
+    build over all world triangles separates them. ObjectDefinitions become one BLAS
+    each, referenced by their instances; quadrics stay analytic (one TLAS entry each).
+    """
     if build_shape is None:
         from luxwarp.geometry.shapes import build_shape
     tables = GeometryTables()
