@@ -83,17 +83,18 @@ def _check_param(spec, p, tex_class, quiet, diagnostics) -> None:
     _check_values(spec, ps, p, diagnostics)
     if quiet:
         return
+    # one warning per (type, parameter) that luxwarp ignores, at its first use
+    key = ("registry-param", spec.category, spec.name, ps.name)
     if ps.unread_by_08:
-        diagnostics.warning(p.loc, f"{_decl(p)} of {_owner(spec)} is ignored: {ps.note}")
+        diagnostics.warn_once(key, p.loc, f"{_decl(p)} of {_owner(spec)} is ignored: {ps.note}")
     elif ps.status in (UNSUPPORTED, NOT_APPLICABLE):
         why = "not supported by luxwarp yet" if ps.status == UNSUPPORTED else "not applicable"
         era = " (a LuxRender 1.x parameter)" if ps.lux_1x else ""
         note = f": {ps.status_note}" if ps.status_note else ""
-        diagnostics.warning(p.loc, f"{_decl(p)} of {_owner(spec)}{era} is ignored ({why}{note})")
+        diagnostics.warn_once(key, p.loc, f"{_decl(p)} of {_owner(spec)}{era} is ignored ({why}{note})")
     elif ps.lux_1x:
         note = ps.note or "not a LuxRender 0.8 parameter"
-        diagnostics.warn_once(("registry-param", spec.category, spec.name, ps.name), p.loc,
-                              f"{_decl(p)} of {_owner(spec)}: {note}")
+        diagnostics.warn_once(key, p.loc, f"{_decl(p)} of {_owner(spec)}: {note}")
 
 
 def _elsewhere(spec: TypeSpec, name: str) -> str:

@@ -59,3 +59,16 @@ def test_no_type_is_both_substituted_and_noted():
     for spec in registry.all_specs():
         assert not (spec.warning and spec.status != SUPPORTED), spec.name
     assert all(registry.lookup("shape", n).status == SUPPORTED for n in ("box", "plane", "torus"))
+
+
+def test_an_ignored_parameter_warns_once_per_type_and_name():
+    _, d = _load('WorldBegin\nTexture "b" "float" "constant" "float value" [1]\n'
+                 'Material "matte" "texture bumpmap" "b"\nShape "sphere"\n'
+                 'Material "matte" "texture bumpmap" "b"\nShape "sphere"\n'
+                 'Shape "sphere" "bool generatetangents" ["true"]\n'
+                 'Shape "sphere" "bool generatetangents" ["true"]\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:3:18: warning: "texture bumpmap" of material "matte" is ignored (not supported by luxwarp yet: '
+        'bump mapping comes with the materials issue)',
+        's.lxs:7:16: warning: "bool generatetangents" of shape "sphere" (a LuxRender 1.x parameter) is ignored '
+        '(not supported by luxwarp yet: normal maps (LuxRender 1.x) are not supported)']
