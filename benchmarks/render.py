@@ -19,6 +19,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 
 # --------------------------------------------------------------------------------------------
 # the scene: a 2 m box (z up, front open), a 0.5 m square light under the ceiling, all matte
@@ -97,11 +98,14 @@ def bench_luxwarp(lxs, device, spp, threads, seconds):
     threads = threads or driver.default_threads(device)
     # warm-up pass (first launches allocate), then the timed run
     driver.RenderLoop(scene, halt_spp=1, threads=threads, quiet=True).run()
+    cpu0 = time.process_time()  # all threads of this process
     result = driver.RenderLoop(scene, halt_spp=spp, halt_time=seconds, threads=threads,
                                quiet=True).run()
+    cpu = time.process_time() - cpu0
     return {"renderer": "luxwarp", "device": device, "threads": threads,
             "spp": result["spp"], "seconds": result["seconds"],
-            "msamples_per_s": result["samples"] / result["seconds"] / 1e6}
+            "msamples_per_s": result["samples"] / result["seconds"] / 1e6,
+            "msamples_per_cpu_s": result["samples"] / cpu / 1e6 if device.startswith("cpu") else None}
 
 
 # --------------------------------------------------------------------------------------------
@@ -109,7 +113,7 @@ def bench_luxwarp(lxs, device, spp, threads, seconds):
 # --------------------------------------------------------------------------------------------
 
 MITSUBA_SCRIPT = r'''
-import json, sys, time
+import json, resource, sys, time
 import mitsuba as mi
 import drjit as dr
 folder, variant, width, height, depth, spp, threads = sys.argv[1:8]
@@ -136,17 +140,19 @@ spp = int(spp)
 chunk = max(1, min(spp, (1 << 24) // (int(width) * int(height))))
 img = mi.render(scene, spp=chunk); dr.eval(img); dr.sync_thread()  # JIT compile + warm up
 best = None
+cpu_of = lambda: sum(resource.getrusage(resource.RUSAGE_SELF)[:2])
 for _ in range(2):
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu_of()
     done, seed = 0, 1
     while done < spp:
         n = min(chunk, spp - done)
         img = mi.render(scene, spp=n, seed=seed)
         dr.eval(img); dr.sync_thread()
         done, seed = done + n, seed + 1
-    dt = time.perf_counter() - t
-    best = dt if best is None else min(best, dt)
-print(json.dumps({"seconds": best, "samples": int(width) * int(height) * spp}))
+    dt, dc = time.perf_counter() - t, cpu_of() - c
+    if best is None or dt < best:
+        best, best_cpu = dt, dc
+print(json.dumps({"seconds": best, "cpu_seconds": best_cpu, "samples": int(width) * int(height) * spp}))
 ''' % {"fov": FOV, "eye": EYE, "target": TARGET, "up": UP, "light": LIGHT_L}
 
 
@@ -162,7 +168,9 @@ def bench_mitsuba(folder, variant, width, height, depth, spp, threads):
         return {"renderer": f"mitsuba3 {variant}", **out}
     return {"renderer": f"mitsuba3 {variant}", "threads": threads if variant.startswith("llvm") else None,
             "spp": spp, "seconds": out["seconds"],
-            "msamples_per_s": out["samples"] / out["seconds"] / 1e6}
+            "msamples_per_s": out["samples"] / out["seconds"] / 1e6,
+            "msamples_per_cpu_s": (out["samples"] / out["cpu_seconds"] / 1e6
+                                   if variant.startswith("llvm") and out["cpu_seconds"] > 0 else None)}
 
 
 # --------------------------------------------------------------------------------------------
@@ -170,7 +178,7 @@ def bench_mitsuba(folder, variant, width, height, depth, spp, threads):
 # --------------------------------------------------------------------------------------------
 
 LUXCORE_SCRIPT = r'''
-import json, math, sys, time
+import json, math, resource, sys, time
 import pyluxcore
 lxs, width, height, depth, threads, seconds = sys.argv[1:7]
 pyluxcore.Init(lambda msg: None)
@@ -204,16 +212,18 @@ session.Start()
 time.sleep(1.0)  # warm-up
 session.UpdateStats()
 s0 = session.GetStats()
+c0 = sum(resource.getrusage(resource.RUSAGE_SELF)[:2])
 n0 = s0.Get("stats.renderengine.pass").GetFloat() * w * h
 t0 = s0.Get("stats.renderengine.time").GetFloat()
 time.sleep(float(seconds))
 session.UpdateStats()
 s1 = session.GetStats()
+c1 = sum(resource.getrusage(resource.RUSAGE_SELF)[:2])
 n1 = s1.Get("stats.renderengine.pass").GetFloat() * w * h
 t1 = s1.Get("stats.renderengine.time").GetFloat()
 rate = s1.Get("stats.renderengine.total.samplesec").GetFloat()
 session.Stop()
-print(json.dumps({"samples": n1 - n0, "seconds": t1 - t0, "reported_samplesec": rate,
+print(json.dumps({"samples": n1 - n0, "seconds": t1 - t0, "cpu_seconds": c1 - c0, "reported_samplesec": rate,
                   "version": pyluxcore.Version()}), flush=True)
 import os
 os._exit(0)  # pyluxcore 2.11.2 aborts in interpreter shutdown
@@ -227,6 +237,7 @@ def bench_luxcore(lxs, width, height, depth, threads, seconds):
         return {"renderer": "luxcore PATHCPU", **out}
     return {"renderer": f"luxcore {out['version']} PATHCPU", "threads": threads,
             "seconds": out["seconds"], "msamples_per_s": out["samples"] / out["seconds"] / 1e6,
+            "msamples_per_cpu_s": out["samples"] / out["cpu_seconds"] / 1e6 if out["cpu_seconds"] > 0 else None,
             "luxcore_reported_msamples_per_s": out["reported_samplesec"] / 1e6}
 
 
@@ -317,9 +328,13 @@ def main(argv=None):
                 best[i] = r
     results = best + absent
     base = results[0].get("msamples_per_s")
+    base_cpu = results[0].get("msamples_per_cpu_s")
     for r in results[1:]:
         if "msamples_per_s" in r and base:
             r["luxwarp_ratio"] = base / r["msamples_per_s"]
+        if r.get("msamples_per_cpu_s") and base_cpu:
+            # per CPU-second of work: robust when other processes share the cores
+            r["luxwarp_ratio_per_cpu_s"] = base_cpu / r["msamples_per_cpu_s"]
     report = {"scene": "matte cornell box", "resolution": [res, res], "maxdepth": args.depth,
               "device": device, "results": results}
     if args.json:
@@ -331,7 +346,9 @@ def main(argv=None):
                 print(f"  {r['renderer']:<28} absent: {r['error']}")
             else:
                 ratio = f"  (luxwarp = {r['luxwarp_ratio']:.2f}x)" if "luxwarp_ratio" in r else ""
-                print(f"  {r['renderer']:<28} {r['msamples_per_s']:8.3f} Msamples/s{ratio}")
+                per_cpu = (f"  {r['msamples_per_cpu_s']:.3f} Msamples/CPU-s"
+                           if r.get("msamples_per_cpu_s") else "")
+                print(f"  {r['renderer']:<28} {r['msamples_per_s']:8.3f} Msamples/s{ratio}{per_cpu}")
     return 0
 
 

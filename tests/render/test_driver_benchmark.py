@@ -26,7 +26,7 @@ def test_benchmark_scene_renders_with_luxwarp(tmp_path):
     lxs = bench.write_scene(str(tmp_path), 16, 16, 8)
     assert sorted(p.name for p in tmp_path.glob("*.ply")) == sorted(n + ".ply" for n, *_ in bench._quads())
     result = bench.bench_luxwarp(lxs, "cpu", 2, 2, None)
-    assert result["spp"] == 2 and result["msamples_per_s"] > 0
+    assert result["spp"] == 2 and result["msamples_per_s"] > 0 and result["msamples_per_cpu_s"] > 0
 
     from luxwarp.scene.loader import load_file
 
