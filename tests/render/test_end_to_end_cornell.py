@@ -127,3 +127,16 @@ def test_writeinterval_writes_images_during_the_render(tmp_path, monkeypatch):
     assert 1 <= len(interim) <= 3  # after > 1 s and > 2 s
     assert 0 < interim[0] and interim == sorted(interim)
     assert calls[-1] == (True, float(r.scene.film.counts[0]))
+
+
+def test_cli_renders_the_readme_command(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "luxwarp", str(CORNELL), "--resolution", "8x8",
+                           "--spp", "2", "--device", "cpu", "-o", str(tmp_path / "cli")],
+                          capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "cli.png").stat().st_size > 0
+    assert "2.0/2 spp" in proc.stderr and f"wrote {tmp_path / 'cli.png'}" in proc.stderr
+    assert "Traceback" not in proc.stderr and "CUDA" not in proc.stderr
