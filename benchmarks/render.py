@@ -105,7 +105,8 @@ def bench_luxwarp(lxs, device, spp, threads, seconds):
     return {"renderer": "luxwarp", "device": device, "threads": threads,
             "spp": result["spp"], "seconds": result["seconds"],
             "msamples_per_s": result["samples"] / result["seconds"] / 1e6,
-            "msamples_per_cpu_s": result["samples"] / cpu / 1e6 if device.startswith("cpu") else None}
+            "msamples_per_cpu_s": result["samples"] / cpu / 1e6 if device.startswith("cpu") else None,
+            "image_mean_y": float(scene.film.compose()[0][..., 1].mean())}  # sanity: not black
 
 
 # --------------------------------------------------------------------------------------------
@@ -152,7 +153,9 @@ for _ in range(2):
     dt, dc = time.perf_counter() - t, cpu_of() - c
     if best is None or dt < best:
         best, best_cpu = dt, dc
-print(json.dumps({"seconds": best, "cpu_seconds": best_cpu, "samples": int(width) * int(height) * spp}))
+mean = [float(v) for v in dr.mean(mi.TensorXf(img), axis=(0, 1)).numpy()[:3]]  # sanity: not black
+print(json.dumps({"seconds": best, "cpu_seconds": best_cpu, "samples": int(width) * int(height) * spp,
+                  "image_mean_rgb": mean}))
 ''' % {"fov": FOV, "eye": EYE, "target": TARGET, "up": UP, "light": LIGHT_L}
 
 
@@ -170,7 +173,8 @@ def bench_mitsuba(folder, variant, width, height, depth, spp, threads):
             "spp": spp, "seconds": out["seconds"],
             "msamples_per_s": out["samples"] / out["seconds"] / 1e6,
             "msamples_per_cpu_s": (out["samples"] / out["cpu_seconds"] / 1e6
-                                   if variant.startswith("llvm") and out["cpu_seconds"] > 0 else None)}
+                                   if variant.startswith("llvm") and out["cpu_seconds"] > 0 else None),
+            "image_mean_rgb": out.get("image_mean_rgb")}
 
 
 # --------------------------------------------------------------------------------------------
