@@ -167,6 +167,9 @@ class Builder(WorldStatements):
         self._concat(loc, "Scale", xf.scale(sx, sy, sz))
 
     def Rotate(self, loc, angle, x, y, z):
+        if x == y == z == 0.0:  # 0.8 normalises the axis and its CTM becomes NaN
+            self.diag.warning(loc, "Rotate: the axis (0 0 0) has no direction; ignored")
+            return
         self._concat(loc, "Rotate", xf.rotate(angle, x, y, z))
 
     def LookAt(self, loc, ex, ey, ez, lx, ly, lz, ux, uy, uz):

@@ -143,8 +143,28 @@ def _check_plymesh(shape, desc, diagnostics):
         diagnostics.error(p.loc, f'plymesh: cannot use "{name}": {message}')
 
 
+def _check_by_geometry(shape, desc, diagnostics):
+    """heightfield, nurbs, stlmesh: their count and file rules live in luxwarp.geometry, so
+    run its builder into a scratch collector and keep the errors (its warnings come again
+    when the shape is built for rendering)."""
+    from ..geometry.shapes import build_shape
+    from ..lxs.errors import Diagnostics
+
+    scratch = Diagnostics()
+    try:
+        build_shape(shape, desc.base_dir, scratch)
+    except ImportError:  # geometry not installed: nothing more to check here
+        return
+    except Exception as exc:  # noqa: BLE001 - a geometry bug must not become a traceback here
+        diagnostics.error(shape.loc, f'Shape "{shape.type}" cannot be built: {type(exc).__name__}: {exc}')
+        return
+    diagnostics.items.extend(scratch.errors)
+
+
 _SHAPE_CHECKS = {"trianglemesh": _check_trianglemesh, "mesh": _check_mesh,
-                 "loopsubdiv": _check_loopsubdiv, "plymesh": _check_plymesh}
+                 "loopsubdiv": _check_loopsubdiv, "plymesh": _check_plymesh,
+                 "heightfield": _check_by_geometry, "nurbs": _check_by_geometry,
+                 "stlmesh": _check_by_geometry}
 
 
 def ply_triangles(path: str) -> int:
@@ -159,7 +179,8 @@ def ply_triangles(path: str) -> int:
 
 
 def triangle_count(shape, base_dir: str) -> int:
-    """Triangles a shape contributes, from its parameters (PLY: its faces); 0 for quadrics."""
+    """Triangles a shape contributes, from its parameters (PLY: its faces); 0 for quadrics and
+    for shapes tessellated when rendered (heightfield, nurbs, torus, stlmesh)."""
     params = shape.params.params
     if shape.type in ("trianglemesh", "loopsubdiv"):
         p = params.get(("integer", "indices"))
@@ -167,6 +188,10 @@ def triangle_count(shape, base_dir: str) -> int:
     if shape.type == "mesh":
         tri, quad = params.get(("integer", "triindices")), params.get(("integer", "quadindices"))
         return (len(tri.values) // 3 if tri else 0) + 2 * (len(quad.values) // 4 if quad else 0)
+    if shape.type == "box":
+        return 12
+    if shape.type == "plane":
+        return 2
     if shape.type == "plymesh":
         p = params.get(("string", "filename"))
         path = resolve_asset(base_dir, p.values[0]) if p is not None else None

@@ -356,3 +356,35 @@ def test_errors_in_included_files_note_the_include_chain(tmp_path):
         f'{tmp_path / "b.lxs"}:1:1: error: undefined named material "nope"',
         f'{tmp_path / "a.lxs"}:2:9: note: "{tmp_path / "b.lxs"}" is included here',
         f'{main}:2:9: note: "{tmp_path / "a.lxs"}" is included here']
+
+
+def test_heightfield_nurbs_and_stlmesh_errors_are_found_by_check(tmp_path):
+    (tmp_path / "bad.stl").write_bytes(b"garbage")
+    main = tmp_path / "m.lxs"
+    main.write_text('WorldBegin\nShape "heightfield" "integer nu" [2] "integer nv" [2] "float Pz" [0 0 0]\n'
+                    'Shape "nurbs" "integer nu" [2] "integer uorder" [2] "float uknots" [0 0 1 1]\n'
+                    'Shape "stlmesh" "string filename" "bad.stl"\nWorldEnd\n')
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_all(main, d)
+    assert [str(x) for x in d.errors] == [
+        f'{main}:2:55: error: "float Pz" has 3 values, nu*nv = 4; shape ignored',
+        f'{main}:3:1: error: Shape "nurbs" needs "integer nv", "integer vorder" and "float vknots"; '
+        "shape ignored",
+        f"{main}:4:17: error: {tmp_path / 'bad.stl'}: not an STL file (binary size mismatch, no 'solid' "
+        "header); shape ignored"]
+
+
+def test_rotate_about_no_axis_warns_and_is_ignored():
+    d = Diagnostics()
+    desc = world(f"Translate 1 0 0\nRotate 30 0 0 0\n{SPHERE}", d)
+    assert [str(w) for w in d.warnings] == ["<string>:3:1: warning: Rotate: the axis (0 0 0) has no direction; "
+                                            "ignored"]
+    assert np.array_equal(desc.shapes[0].world_from_object[:3, 3], [1, 0, 0])
+
+
+def test_check_summary_counts_box_and_plane_triangles():
+    from luxwarp.scene.summary import summary
+
+    desc = world('Shape "box"\nShape "plane"')
+    assert "shapes: 2, triangles: 14" in summary(desc)
