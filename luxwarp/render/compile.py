@@ -365,9 +365,10 @@ def write_images(scene, final=True) -> list[str]:
     return [str(p) for p in scene.film.write_outputs(final=final, images=True, flm=False) or []]
 
 
-def write_flm(scene) -> list[str]:
-    """<filename>.flm when write_resume_flm is set (the film writes .temp, then renames)."""
+def write_flm(scene, always=False) -> list[str]:
+    """<filename>.flm when write_resume_flm is set, or `always` (a render stopped with
+    Ctrl-C keeps its samples resumable); the film writes .temp, then renames."""
     film = scene.film
-    if not film.settings.write_resume_flm:
+    if not (always or film.settings.write_resume_flm):
         return []
     return [str(film.save_flm())]

@@ -330,8 +330,9 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
         write_interval=film.write_interval, flm_interval=compile_mod.flm_interval(scene),
         start_spp=start_spp)
     result = loop.run()
+    interrupted = result["reason"] == "interrupted"  # Ctrl-C: keep the samples resumable
     files = list(dict.fromkeys(list(loop.written) + compile_mod.write_images(scene)
-                                + compile_mod.write_flm(scene)))
+                                + compile_mod.write_flm(scene, always=interrupted)))
     if not quiet and files:
         print("wrote " + ", ".join(files), file=sys.stderr)
     return RenderResult(files, scene, result["spp"], start_spp, result["samples"],

@@ -1,5 +1,6 @@
 """Ctrl-C: a render without halt conditions runs until SIGINT, then writes its
-images and resume FLM and exits 0 (tested in a subprocess, as a user would)."""
+images and its FLM (even without write_resume_flm, so it can be resumed) and
+exits 0 (tested in a subprocess, as a user would)."""
 
 import json
 import os
@@ -24,7 +25,8 @@ print(json.dumps(files))
 
 
 def _unbounded_scene(tmp_path):
-    text = CORNELL.read_text().replace('"integer haltspp" [16]', '"bool write_resume_flm" ["true"]')
+    text = CORNELL.read_text().replace('"integer haltspp" [16]', "")
+    assert "write_resume_flm" not in text
     text = text.replace('"string filename" ["cornell_box"]', '"string filename" ["stopped"]')
     path = tmp_path / "unbounded.lxs"
     path.write_text(text)
