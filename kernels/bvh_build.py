@@ -226,14 +226,17 @@ def gather_triangles(
     indices: wp.array(dtype=wp.int32),
     seg: wp.array(dtype=wp.int32),
     seg_first: wp.array(dtype=wp.int32),
-    tri_verts: wp.array(dtype=wp.vec3),
+    tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
 ):
-    """Triangle vertices in sorted (leaf) order, 3 per slot: traversal reads them with no indirection;
+    """Triangle vertices in sorted (leaf) order, 3 vec4 per slot (16-byte loads): no indirection in traversal;
     tri_prim = the triangle's index within its own mesh."""
     k = wp.tid()
     t = order[k]
     tri_prim[k] = t - seg_first[seg[t]]
-    tri_verts[3 * k + 0] = points[indices[3 * t + 0]]
-    tri_verts[3 * k + 1] = points[indices[3 * t + 1]]
-    tri_verts[3 * k + 2] = points[indices[3 * t + 2]]
+    a = points[indices[3 * t + 0]]
+    b = points[indices[3 * t + 1]]
+    c = points[indices[3 * t + 2]]
+    tri_verts[3 * k + 0] = wp.vec4(a[0], a[1], a[2], 0.0)
+    tri_verts[3 * k + 1] = wp.vec4(b[0], b[1], b[2], 0.0)
+    tri_verts[3 * k + 2] = wp.vec4(c[0], c[1], c[2], 0.0)

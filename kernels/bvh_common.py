@@ -1,12 +1,13 @@
 """BVH helpers shared by construction and traversal: bit tricks (clz), memory fences and
 L2-coherent loads for the bottom-up pass, and the ray/box slab test.
 
-Node layout (one BVH2 node = 64 bytes, child bounds stored in the parent, Aila-Laine style):
-  bounds[3*n+0] = (c0.lo.x, c0.lo.y, c0.lo.z, c0.hi.x)
-  bounds[3*n+1] = (c0.hi.y, c0.hi.z, c1.lo.x, c1.lo.y)
-  bounds[3*n+2] = (c1.lo.z, c1.hi.x, c1.hi.y, c1.hi.z)
-  child[n]      = (e0, e1), encoded references: e >= 0 is inner node e; e < 0 is a leaf holding the
-                  primitive slots [first, first+cnt) of the sorted order, with -e-1 = first*16 + cnt (cnt <= 15).
+Node layout (one BVH2 node = 64 bytes = one cache line, child boxes stored in the parent, Aila-Laine style):
+  nodes[4*n+0] = (c0.lo.x, c0.lo.y, c0.lo.z, c0.hi.x)
+  nodes[4*n+1] = (c0.hi.y, c0.hi.z, c1.lo.x, c1.lo.y)
+  nodes[4*n+2] = (c1.lo.z, c1.hi.x, c1.hi.y, c1.hi.z)
+  nodes[4*n+3] = (bits(e0), bits(e1), 0, 0): the two encoded child references stored as float bit patterns;
+                 e >= 0 is inner node e; e < 0 is a leaf holding the primitive slots [first, first+cnt) of
+                 the sorted order, with -e-1 = first*16 + cnt (cnt <= 15).
 A tree root is one encoded reference; -1 (a leaf of zero primitives) is the empty tree.
 """
 
@@ -104,6 +105,44 @@ return a.data[i];
 """
 )
 def load_int_coherent(a: wp.array(dtype=int), i: int) -> int: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __int_as_float(x);
+#else
+float f; memcpy(&f, &x, 4); return f;
+#endif
+"""
+)
+def int_bits_as_float(x: int) -> float: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __float_as_int(x);
+#else
+int i; memcpy(&i, &x, 4); return i;
+#endif
+"""
+)
+def float_bits_as_int(x: float) -> int: ...
+
+
+# One 16-byte read-only load per node quarter / triangle vertex on the GPU (4 scalar loads otherwise).
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+float4 v = __ldg(reinterpret_cast<const float4*>(a.data) + i);
+return wp::vec4(v.x, v.y, v.z, v.w);
+#else
+return a.data[i];
+#endif
+"""
+)
+def load_vec4(a: wp.array(dtype=wp.vec4), i: int) -> wp.vec4: ...
 
 
 @wp.func

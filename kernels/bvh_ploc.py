@@ -7,7 +7,7 @@ Node ids: 0..n-1 are the leaves (sorted slots), n + k is the k-th inner node cre
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import encode_ref
+from luxwarp.kernels.bvh_common import encode_ref, int_bits_as_float
 
 wp.set_module_options({"enable_backward": False})
 
@@ -48,7 +48,7 @@ def init_leaves(
 @wp.kernel
 def find_nearest(
     clusters: wp.array(dtype=wp.int32),
-    n_cur: int,
+    state: wp.array(dtype=wp.int32),
     radius: int,
     node_lo: wp.array(dtype=wp.vec3),
     node_hi: wp.array(dtype=wp.vec3),
@@ -58,6 +58,9 @@ def find_nearest(
     """Ties (equal union areas, e.g. coincident boxes) go to the nearer list position, then to the pair that
     starts at an even position, so equal neighbours pair up (0,1), (2,3), ... instead of forming a chain."""
     i = wp.tid()
+    n_cur = state[0]
+    if i >= n_cur:
+        return
     c = clusters[i]
     lo = node_lo[c]
     hi = node_hi[c]
@@ -79,9 +82,15 @@ def find_nearest(
 
 
 @wp.kernel
-def mark_merges(nn: wp.array(dtype=wp.int32), merge_flag: wp.array(dtype=wp.int32), keep_flag: wp.array(dtype=wp.int32)):
-    """merge: i is the lower index of a mutual pair (creates the node); keep: i survives compaction."""
+def mark_merges(nn: wp.array(dtype=wp.int32), state: wp.array(dtype=wp.int32), merge_flag: wp.array(dtype=wp.int32),
+                keep_flag: wp.array(dtype=wp.int32)):  # fmt: skip
+    """merge: i is the lower index of a mutual pair (creates the node); keep: i survives compaction.
+    Both are 0 past the live clusters (the launch covers a host-side upper bound)."""
     i = wp.tid()
+    if i >= state[0]:
+        merge_flag[i] = 0
+        keep_flag[i] = 0
+        return
     j = nn[i]
     mutual = int(0)
     if j >= 0:
@@ -96,11 +105,10 @@ def merge_and_compact(
     clusters: wp.array(dtype=wp.int32),
     nn: wp.array(dtype=wp.int32),
     merge_flag: wp.array(dtype=wp.int32),
-    merge_scan: wp.array(dtype=wp.int32),
     keep_flag: wp.array(dtype=wp.int32),
     keep_scan: wp.array(dtype=wp.int32),
+    state: wp.array(dtype=wp.int32),
     n_leaves: int,
-    first_new_id: int,
     c_trav: float,
     c_isect: float,
     max_leaf: int,
@@ -114,13 +122,15 @@ def merge_and_compact(
     clusters_out: wp.array(dtype=wp.int32),
 ):
     i = wp.tid()
-    if keep_flag[i] == 0:
+    if i >= state[0] or keep_flag[i] == 0:
         return
+    first_new_id = n_leaves + state[1]
     c = clusters[i]
     if merge_flag[i] == 1:
+        j = nn[i]
         a = c
-        b = clusters[nn[i]]
-        node = first_new_id + merge_scan[i]
+        b = clusters[j]
+        node = first_new_id + (j - keep_scan[j])  # removed partners are numbered densely by the keep scan
         lo = wp.min(node_lo[a], node_lo[b])
         hi = wp.max(node_hi[a], node_hi[b])
         e = wp.max(hi - lo, wp.vec3(0.0))
@@ -145,18 +155,19 @@ def merge_and_compact(
 
 
 @wp.kernel
-def count_round(
-    n_cur: int,
-    merge_flag: wp.array(dtype=wp.int32),
-    merge_scan: wp.array(dtype=wp.int32),
-    keep_flag: wp.array(dtype=wp.int32),
-    keep_scan: wp.array(dtype=wp.int32),
-    counts: wp.array(dtype=wp.int32),
-):
-    """counts = (clusters left, nodes created) of this round, read back by the host in one copy."""
+def finish_round(round_index: int, n_leaves: int, keep_flag: wp.array(dtype=wp.int32),
+                 keep_scan: wp.array(dtype=wp.int32), state: wp.array(dtype=wp.int32),
+                 round_info: wp.array(dtype=wp.vec2i)):  # fmt: skip
+    """One thread: state = (clusters left, inner nodes so far, merges of this round); round_info[r] =
+    (first node id, nodes created) for the top-down pass. Rounds run without host synchronisation."""
+    n_cur = state[0]
     last = n_cur - 1
-    counts[0] = keep_scan[last] + keep_flag[last]
-    counts[1] = merge_scan[last] + merge_flag[last]
+    n_next = keep_scan[last] + keep_flag[last]
+    merges = n_cur - n_next
+    round_info[round_index] = wp.vec2i(n_leaves + state[1], merges)
+    state[1] = state[1] + merges
+    state[0] = n_next
+    state[2] = merges
 
 
 @wp.kernel
@@ -222,8 +233,7 @@ def write_layout(
     node_count: wp.array(dtype=wp.int32),
     node_offset: wp.array(dtype=wp.int32),
     node_collapse: wp.array(dtype=wp.int32),
-    bounds: wp.array(dtype=wp.vec4),
-    child: wp.array(dtype=wp.vec2i),
+    nodes: wp.array(dtype=wp.vec4),
 ):
     k = wp.tid()
     ch = node_child[k]
@@ -231,11 +241,12 @@ def write_layout(
     hi0 = node_hi[ch[0]]
     lo1 = node_lo[ch[1]]
     hi1 = node_hi[ch[1]]
-    bounds[3 * k + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
-    bounds[3 * k + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
-    bounds[3 * k + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
-    child[k] = wp.vec2i(layout_ref(ch[0], n_leaves, node_count, node_offset, node_collapse),
-                        layout_ref(ch[1], n_leaves, node_count, node_offset, node_collapse))  # fmt: skip
+    nodes[4 * k + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
+    nodes[4 * k + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
+    nodes[4 * k + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
+    e0 = int_bits_as_float(layout_ref(ch[0], n_leaves, node_count, node_offset, node_collapse))
+    e1 = int_bits_as_float(layout_ref(ch[1], n_leaves, node_count, node_offset, node_collapse))
+    nodes[4 * k + 3] = wp.vec4(e0, e1, 0.0, 0.0)
 
 
 @wp.kernel

@@ -6,7 +6,7 @@ in the parent, see bvh_common.py) and the segment roots in (ref, cnt) form.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import encode_ref, load_float_coherent, load_vec3_coherent, memory_fence
+from luxwarp.kernels.bvh_common import encode_ref, int_bits_as_float, load_float_coherent, load_vec3_coherent, memory_fence
 
 wp.set_module_options({"enable_backward": False})
 
@@ -108,8 +108,7 @@ def write_nodes(
     node_lo: wp.array(dtype=wp.vec3),
     node_hi: wp.array(dtype=wp.vec3),
     node_collapse: wp.array(dtype=wp.int32),
-    bounds: wp.array(dtype=wp.vec4),
-    child: wp.array(dtype=wp.vec2i),
+    nodes: wp.array(dtype=wp.vec4),
 ):
     i = wp.tid()
     ch = node_child[i]
@@ -129,10 +128,12 @@ def write_nodes(
     else:
         lo1 = node_lo[ch[1]]
         hi1 = node_hi[ch[1]]
-    bounds[3 * i + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
-    bounds[3 * i + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
-    bounds[3 * i + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
-    child[i] = wp.vec2i(child_ref(ch[0], node_range, node_collapse), child_ref(ch[1], node_range, node_collapse))
+    nodes[4 * i + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
+    nodes[4 * i + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
+    nodes[4 * i + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
+    e0 = int_bits_as_float(child_ref(ch[0], node_range, node_collapse))
+    e1 = int_bits_as_float(child_ref(ch[1], node_range, node_collapse))
+    nodes[4 * i + 3] = wp.vec4(e0, e1, 0.0, 0.0)
 
 
 @wp.kernel

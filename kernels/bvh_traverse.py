@@ -6,7 +6,8 @@ nodes with both child boxes in the parent; one stack for both levels.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import FLT_BIG, STACK_SIZE, new_stack, safe_inverse, slab_entry
+from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, load_vec4, new_stack, safe_inverse,
+                                        slab_entry)  # fmt: skip
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
@@ -20,13 +21,11 @@ KIND_QUADRIC = wp.constant(1)
 
 @wp.struct
 class Accel:
-    blas_bounds: wp.array(dtype=wp.vec4)  # triangle trees of all meshes, 3 vec4 per node (bvh_common.py)
-    blas_child: wp.array(dtype=wp.vec2i)  # encoded child references per node
+    blas_nodes: wp.array(dtype=wp.vec4)  # triangle trees of all meshes, 4 vec4 per node (bvh_common.py)
     blas_root: wp.array(dtype=wp.int32)  # per mesh: encoded root reference (-1 = empty mesh)
-    tri_verts: wp.array(dtype=wp.vec3)  # 3 vertices per triangle slot (object space, sorted order)
+    tri_verts: wp.array(dtype=wp.vec4)  # 3 vertices (xyz, 0) per triangle slot (object space, sorted order)
     tri_prim: wp.array(dtype=wp.int32)  # per slot: triangle index within its mesh
-    tlas_bounds: wp.array(dtype=wp.vec4)  # instance tree, same layout
-    tlas_child: wp.array(dtype=wp.vec2i)
+    tlas_nodes: wp.array(dtype=wp.vec4)  # instance tree, same layout
     tlas_order: wp.array(dtype=wp.int32)  # per instance slot: instance index
     tlas_root: int  # encoded root of the instance tree
     inst_kind: wp.array(dtype=wp.int32)  # KIND_TRIANGLE (geom = mesh id) or KIND_QUADRIC (geom = quadric id)
@@ -81,6 +80,16 @@ def world_from_instance(accel: Accel, inst: int, time: float) -> wp.mat44:
 
 
 @wp.func
+def child_refs(b3: wp.vec4) -> wp.vec2i:
+    return wp.vec2i(float_bits_as_int(b3[0]), float_bits_as_int(b3[1]))
+
+
+@wp.func
+def xyz(v: wp.vec4) -> wp.vec3:
+    return wp.vec3(v[0], v[1], v[2])
+
+
+@wp.func
 def child_entries(b0: wp.vec4, b1: wp.vec4, b2: wp.vec4, o_scaled: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> wp.vec2:
     """Entry distances into the two child boxes of a node (FLT_BIG = missed)."""
     t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o_scaled, inv_d, tmin, tmax)
@@ -89,32 +98,55 @@ def child_entries(b0: wp.vec4, b1: wp.vec4, b2: wp.vec4, o_scaled: wp.vec3, inv_
 
 
 @wp.func
-def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int) -> Hit:
-    """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
-    the same stack above the outer loop's entries (sp_base)."""
+def make_hit(accel: Accel, t: float, slot: int, inst: int, u: float, v: float) -> Hit:
+    """Hit record from the traversal's lean state (slot >= 0: triangle slot; slot < 0: quadric -slot-1)."""
     hit = Hit()
     hit.t = -1.0
     hit.inst = -1
+    hit.geom = -1
+    hit.prim = -1
+    if inst >= 0:
+        hit.t = t
+        hit.hit = 1
+        hit.inst = inst
+        hit.geom = accel.inst_geom[inst]
+        hit.u = u
+        hit.v = v
+        if slot >= 0:
+            hit.prim = accel.tri_prim[slot]
+            hit.kind = KIND_TRIANGLE
+        else:
+            hit.prim = -slot - 1
+            hit.kind = KIND_QUADRIC
+    return hit
+
+
+@wp.func
+def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int) -> Hit:
+    """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
+    the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops."""
     best_t = tmax
+    best_slot = int(0)
+    best_inst = int(-1)
+    best_u = float(0.0)
+    best_v = float(0.0)
     stack = new_stack()
     sp = int(0)
     inv_d = safe_inverse(d)
     o_scaled = wp.cw_mul(o, inv_d)
-    tlas_bounds = accel.tlas_bounds
-    tlas_child = accel.tlas_child
-    blas_bounds = accel.blas_bounds
-    blas_child = accel.blas_child
+    tlas_nodes = accel.tlas_nodes
+    blas_nodes = accel.blas_nodes
     tri_verts = accel.tri_verts
     cur = accel.tlas_root
     while True:
         if cur >= 0:  # inner node of the instance tree
-            te = child_entries(tlas_bounds[3 * cur], tlas_bounds[3 * cur + 1], tlas_bounds[3 * cur + 2],
-                               o_scaled, inv_d, tmin, best_t)  # fmt: skip
-            ch = tlas_child[cur]
+            te = child_entries(load_vec4(tlas_nodes, 4 * cur), load_vec4(tlas_nodes, 4 * cur + 1),
+                               load_vec4(tlas_nodes, 4 * cur + 2), o_scaled, inv_d, tmin, best_t)  # fmt: skip
+            ch = child_refs(load_vec4(tlas_nodes, 4 * cur + 3))
             if te[0] < FLT_BIG and te[1] < FLT_BIG:
                 if sp >= STACK_SIZE:
                     wp.atomic_add(accel.overflow, 0, 1)
-                    return hit
+                    break
                 near = wp.where(te[1] < te[0], ch[1], ch[0])
                 stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                 sp += 1
@@ -138,16 +170,12 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     r = intersect_quadric(accel.quad_kind[geom], accel.quad_params, geom, io, idir, tmin, best_t)
                     if r[0] >= 0.0 and r[0] < best_t:
                         best_t = r[0]
-                        hit.t = r[0]
-                        hit.hit = 1
-                        hit.inst = inst
-                        hit.geom = geom
-                        hit.prim = geom
-                        hit.u = r[1]
-                        hit.v = r[2]
-                        hit.kind = KIND_QUADRIC
+                        best_slot = -geom - 1
+                        best_inst = inst
+                        best_u = r[1]
+                        best_v = r[2]
                         if any_hit == 1:
-                            return hit
+                            return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                     continue
                 # triangle tree of this instance
                 i_inv = safe_inverse(idir)
@@ -157,13 +185,13 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                 bcur = accel.blas_root[geom]
                 while True:
                     if bcur >= 0:
-                        te = child_entries(blas_bounds[3 * bcur], blas_bounds[3 * bcur + 1], blas_bounds[3 * bcur + 2],
-                                           i_os, i_inv, tmin, best_t)  # fmt: skip
-                        ch = blas_child[bcur]
+                        te = child_entries(load_vec4(blas_nodes, 4 * bcur), load_vec4(blas_nodes, 4 * bcur + 1),
+                                           load_vec4(blas_nodes, 4 * bcur + 2), i_os, i_inv, tmin, best_t)  # fmt: skip
+                        ch = child_refs(load_vec4(blas_nodes, 4 * bcur + 3))
                         if te[0] < FLT_BIG and te[1] < FLT_BIG:
                             if sp >= STACK_SIZE:
                                 wp.atomic_add(accel.overflow, 0, 1)
-                                return hit
+                                return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                             near = wp.where(te[1] < te[0], ch[1], ch[0])
                             stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                             sp += 1
@@ -178,21 +206,16 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     else:
                         leaf = -bcur - 1
                         for j in range(leaf >> 4, (leaf >> 4) + (leaf & 15)):
-                            r = intersect_triangle(shear, tri_verts[3 * j], tri_verts[3 * j + 1], tri_verts[3 * j + 2],
-                                                   tmin, best_t)  # fmt: skip
+                            r = intersect_triangle(shear, xyz(load_vec4(tri_verts, 3 * j)), xyz(load_vec4(tri_verts, 3 * j + 1)),
+                                                   xyz(load_vec4(tri_verts, 3 * j + 2)), tmin, best_t)  # fmt: skip
                             if r[0] >= 0.0:
                                 best_t = r[0]
-                                hit.t = r[0]
-                                hit.hit = 1
-                                hit.inst = inst
-                                hit.geom = geom
-                                hit.prim = j  # slot; mapped to the mesh's triangle index at the end
-                                hit.u = r[1]
-                                hit.v = r[2]
-                                hit.kind = KIND_TRIANGLE
+                                best_slot = j
+                                best_inst = inst
+                                best_u = r[1]
+                                best_v = r[2]
                                 if any_hit == 1:
-                                    hit.prim = accel.tri_prim[j]
-                                    return hit
+                                    return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                     if sp == sp_base:
                         break
                     sp -= 1
@@ -201,9 +224,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
             break
         sp -= 1
         cur = stack[sp]
-    if hit.hit == 1 and hit.kind == KIND_TRIANGLE:
-        hit.prim = accel.tri_prim[hit.prim]
-    return hit
+    return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
 
 
 @wp.func

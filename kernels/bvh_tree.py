@@ -5,26 +5,53 @@ segment, per-segment box). Used for both levels: triangles of all meshes, and in
 
 from dataclasses import dataclass
 
+import os
+import time
+
 import numpy as np
 import warp as wp
 
 from luxwarp.kernels import bvh_build, bvh_ploc, bvh_refit
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
+PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
-MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC halves the clusters in a few rounds
+MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
+SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
+SYNC_BELOW = 4096  # fewer clusters than this: read back 4x less often (the blind launches are tiny)
 
 
 @dataclass
 class Tree:
-    bounds: wp.array  # vec4, 3 per node: the two child boxes
-    child: wp.array  # vec2i per node: encoded child references
+    nodes: wp.array  # vec4, 4 per node: the two child boxes and encoded child references (bvh_common.py)
     order: wp.array  # int32 per slot: primitive index
     roots: wp.array  # int32 per segment: encoded root reference (-1 = empty)
     seg_lower: wp.array | None  # vec3 per segment: box of its primitives
     seg_upper: wp.array | None
     n_prims: int
     n_nodes: int
+
+
+class _Phases:
+    """Phase timer for LUXWARP_BVH_PROFILE=1 (synchronises the device at every mark)."""
+
+    def __init__(self, device, label):
+        self.device, self.label, self.marks = device, label, []
+        self.t = self._now()
+
+    def _now(self):
+        wp.synchronize_device(self.device)
+        return time.perf_counter()
+
+    def mark(self, name):
+        if PROFILE:
+            t = self._now()
+            self.marks.append(f"{name} {1e3 * (t - self.t):.2f}")
+            self.t = t
+
+    def report(self, extra=""):
+        if PROFILE:
+            print(f"[bvh {self.label}] " + ", ".join(self.marks) + " ms " + extra, flush=True)
 
 
 def _morton_bits(n_seg):
@@ -45,16 +72,22 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     seg_box = [wp.full(n_seg, wp.vec3(v), dtype=wp.vec3, device=device) for v in (3.0e38, -3.0e38, 3.0e38, -3.0e38)]
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
-        return Tree(wp.zeros(3, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.vec2i, device=device),
-                    wp.zeros(1, dtype=wp.int32, device=device), empty, seg_box[2], seg_box[3], 0, 0)
+        return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
+                    seg_box[2], seg_box[3], 0, 0)
+    phases = _Phases(device, f"{method} n={n}") if PROFILE else None
     keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device)
+    if phases:
+        phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
     if method == "ploc" and n > 1:
-        tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device)
+        tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
         if depth <= STACK_SIZE // 2:
             tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
             return tree
     tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
+    if phases:
+        phases.mark("lbvh")
+        phases.report()
     tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
     return tree
 
@@ -81,8 +114,7 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     node_range = wp.zeros(m, dtype=wp.vec2i, device=device)
     node_parent = wp.empty(m, dtype=wp.int32, device=device)
     leaf_parent = wp.full(n, -1, dtype=wp.int32, device=device)
-    bounds = wp.zeros(3 * m, dtype=wp.vec4, device=device)
-    child = wp.zeros(m, dtype=wp.vec2i, device=device)
+    nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
     node_collapse = wp.zeros(m, dtype=wp.int32, device=device)
     if n > 1:
@@ -97,15 +129,15 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
                   outputs=[counters, node_lo, node_hi, node_cost, node_collapse], device=device)  # fmt: skip
         wp.launch(bvh_refit.write_nodes, n - 1,
                   inputs=[order, lower, upper, node_child, node_range, node_lo, node_hi, node_collapse],
-                  outputs=[bounds, child], device=device)  # fmt: skip
+                  outputs=[nodes], device=device)  # fmt: skip
     wp.launch(bvh_build.find_single_leaf_roots, n, inputs=[keys, n, seg_shift], outputs=[seg_raw], device=device)
     wp.launch(bvh_refit.finalize_roots, n_seg, inputs=[seg_raw, node_range, node_collapse, EMPTY_RAW],
               outputs=[roots], device=device)  # fmt: skip
-    return Tree(bounds, child, order, roots, None, None, n, n - 1)
+    return Tree(nodes, order, roots, None, None, n, n - 1)
 
 
-def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device):
-    """PLOC rounds (one small host read-back each), then top-down slot offsets and the layout."""
+def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases=None):
+    """PLOC rounds (a host read-back every few rounds only), then top-down slot offsets and the layout."""
     total = 2 * n - 1
     node_lo = wp.empty(total, dtype=wp.vec3, device=device)
     node_hi = wp.empty(total, dtype=wp.vec3, device=device)
@@ -115,33 +147,35 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device):
     node_child = wp.empty(n - 1, dtype=wp.vec2i, device=device)
     node_collapse = wp.empty(n - 1, dtype=wp.int32, device=device)
     clusters = [wp.empty(n, dtype=wp.int32, device=device) for _ in range(2)]
-    nn, merge_flag, keep_flag, merge_scan, keep_scan = (wp.empty(n, dtype=wp.int32, device=device) for _ in range(5))
-    counts = wp.empty(2, dtype=wp.int32, device=device)
+    nn, merge_flag, keep_flag, keep_scan = (wp.empty(n, dtype=wp.int32, device=device) for _ in range(4))
+    state = wp.array([n, 0, 1], dtype=wp.int32, device=device)
+    round_info = wp.zeros(MAX_PLOC_ROUNDS + 4 * SYNC_EVERY, dtype=wp.vec2i, device=device)
     wp.launch(bvh_ploc.init_leaves, n, inputs=[order, lower, upper, seg, costs[1]],
               outputs=[node_lo, node_hi, node_cost, node_count, node_seg, clusters[0]], device=device)  # fmt: skip
-    n_cur, created, rounds = n, 0, []
+    bound, n_rounds = n, 0  # bound: host-side upper bound of the live clusters (launch size)
     while True:
-        cur, nxt = clusters[len(rounds) % 2], clusters[(len(rounds) + 1) % 2]
-        wp.launch(bvh_ploc.find_nearest, n_cur, inputs=[cur, n_cur, radius, node_lo, node_hi, node_seg],
+        cur, nxt = clusters[n_rounds % 2], clusters[(n_rounds + 1) % 2]
+        wp.launch(bvh_ploc.find_nearest, bound, inputs=[cur, state, radius, node_lo, node_hi, node_seg],
                   outputs=[nn], device=device)  # fmt: skip
-        wp.launch(bvh_ploc.mark_merges, n_cur, inputs=[nn], outputs=[merge_flag, keep_flag], device=device)
-        wp.utils.array_scan(merge_flag[:n_cur], merge_scan[:n_cur], inclusive=False)
-        wp.utils.array_scan(keep_flag[:n_cur], keep_scan[:n_cur], inclusive=False)
-        wp.launch(bvh_ploc.merge_and_compact, n_cur,
-                  inputs=[cur, nn, merge_flag, merge_scan, keep_flag, keep_scan, n, n + created, *costs],
+        wp.launch(bvh_ploc.mark_merges, bound, inputs=[nn, state], outputs=[merge_flag, keep_flag], device=device)
+        wp.utils.array_scan(keep_flag[:bound], keep_scan[:bound], inclusive=False)
+        wp.launch(bvh_ploc.merge_and_compact, bound, inputs=[cur, nn, merge_flag, keep_flag, keep_scan, state, n, *costs],
                   outputs=[node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse, nxt],
                   device=device)  # fmt: skip
-        wp.launch(bvh_ploc.count_round, 1, inputs=[n_cur, merge_flag, merge_scan, keep_flag, keep_scan],
-                  outputs=[counts], device=device)  # fmt: skip
-        n_next, merges = (int(v) for v in counts.numpy())
-        if merges == 0:
-            break
-        if len(rounds) >= MAX_PLOC_ROUNDS:  # pathological input (should not happen): the caller uses LBVH
-            return None, 1 << 30
-        rounds.append((n + created, merges))
-        created += merges
-        n_cur = n_next
-    roots_list = clusters[len(rounds) % 2]
+        wp.launch(bvh_ploc.finish_round, 1, inputs=[n_rounds, n, keep_flag, keep_scan],
+                  outputs=[state, round_info], device=device)  # fmt: skip
+        n_rounds += 1
+        if n_rounds % (SYNC_EVERY if bound > SYNC_BELOW else 4 * SYNC_EVERY) == 0:
+            n_cur, created, merges = (int(v) for v in state.numpy())
+            bound = max(n_cur, 1)
+            if merges == 0:
+                break
+            if n_rounds >= MAX_PLOC_ROUNDS:  # pathological input (should not happen): the caller uses LBVH
+                return None, 1 << 30
+    rounds = [(int(f), int(c)) for f, c in round_info.numpy()[:n_rounds] if c > 0]
+    if phases:
+        phases.mark(f"ploc {n_rounds} rounds")
+    roots_list = clusters[n_rounds % 2]
     node_offset = wp.empty(total, dtype=wp.int32, device=device)
     node_depth = wp.empty(total, dtype=wp.int32, device=device)
     max_depth = wp.ones(1, dtype=wp.int32, device=device)
@@ -151,28 +185,30 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device):
         wp.launch(bvh_ploc.assign_offsets, count, inputs=[first, n, node_child, node_count],
                   outputs=[node_offset, node_depth, max_depth], device=device)  # fmt: skip
     m = max(created, 1)
-    bounds = wp.zeros(3 * m, dtype=wp.vec4, device=device)
-    child = wp.zeros(m, dtype=wp.vec2i, device=device)
+    nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     if created:
         wp.launch(bvh_ploc.write_layout, created,
                   inputs=[n, node_child, node_lo, node_hi, node_count, node_offset, node_collapse],
-                  outputs=[bounds, child], device=device)  # fmt: skip
+                  outputs=[nodes], device=device)  # fmt: skip
     final_order = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
     wp.launch(bvh_ploc.write_roots_and_order, n,
               inputs=[roots_list, n_cur, n, order, node_count, node_offset, node_collapse, node_seg],
               outputs=[final_order, roots], device=device)  # fmt: skip
     depth = int(max_depth.numpy()[0])
-    return Tree(bounds, child, final_order, roots, None, None, n, created), depth
+    if phases:
+        phases.mark("offsets+layout")
+        phases.report(f"depth {depth}")
+    return Tree(nodes, final_order, roots, None, None, n, created), depth
 
 
 def tree_to_numpy(tree):
     """(bounds (m,2,2,3): child, lo/hi, xyz; child refs (m,2); roots) on the host, for statistics and tests."""
-    b = tree.bounds.numpy().reshape(-1, 12)
+    b = tree.nodes.numpy().reshape(-1, 16)
     lo0, hi0 = b[:, 0:3], b[:, 3:6]
     lo1, hi1 = b[:, 6:9], b[:, 9:12]
     boxes = np.stack([np.stack([lo0, hi0], 1), np.stack([lo1, hi1], 1)], 1)
-    return boxes, tree.child.numpy().reshape(-1, 2), tree.roots.numpy()
+    return boxes, np.ascontiguousarray(b[:, 12:14]).view(np.int32), tree.roots.numpy()
 
 
 def tree_stats(tree, root):

@@ -10,6 +10,8 @@ import numpy as np
 
 KIND_MESH = 0
 KIND_QUADRIC = 1
+DEFAULT_MAX_LEAF = 8  # triangles per leaf at most
+DEFAULT_C_ISECT = 1.0  # SAH cost of a triangle test relative to a node visit (leaf collapse decision)
 MOTION_BOUND_SAMPLES = 33  # times at which a moving instance's box is sampled (plus a chord margin)
 
 
@@ -195,7 +197,7 @@ class Accel:
         return int(self._struct.overflow.numpy()[0])
 
 
-def build_accel(device, meshes, quadrics=None, instances=None, max_leaf=None):
+def build_accel(device, meshes, quadrics=None, instances=None, max_leaf=None, c_isect=None):
     """Build the two-level BVH on `device` ("cpu" / "cuda:0"). instances=None: one identity instance per
     mesh plus one per quadric (with its world_from_object). Rebuild = call again (no refit)."""
     import warp as wp
@@ -208,11 +210,11 @@ def build_accel(device, meshes, quadrics=None, instances=None, max_leaf=None):
         seg_d = wp.array(seg, dtype=wp.int32) if len(meshes) > 1 else None
         seg_first_d = wp.array(seg_first, dtype=wp.int32)
         return build_accel_from_device(device, points, indices, seg_d, seg_first_d, len(meshes), quadrics,
-                                       instances, max_leaf, meshes)  # fmt: skip
+                                       instances, max_leaf, meshes, c_isect)  # fmt: skip
 
 
 def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n_meshes=1, quadrics=None,
-                            instances=None, max_leaf=None, meshes=None):  # fmt: skip
+                            instances=None, max_leaf=None, meshes=None, c_isect=None):  # fmt: skip
     """build_accel from arrays already on the device: points (vec3), indices (int32, 3 per triangle, into
     the concatenated points), seg (mesh id per triangle, nondecreasing; None = all mesh 0), seg_first (first
     triangle of each mesh). This is what benchmarks/bvh.py times."""
@@ -224,7 +226,7 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
             seg = wp.zeros(max(n, 1), dtype=wp.int32)
         if seg_first is None:
             seg_first = wp.zeros(1, dtype=wp.int32)
-        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf)
+        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect)
         return _finish(device, blas, meshes if meshes is not None else [None] * n_meshes, quadrics, instances)
 
 
@@ -239,7 +241,7 @@ def _concatenate(meshes):
     return pts.astype(np.float32), idx, seg, seg_first
 
 
-def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None):
+def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None):
     """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather."""
     import warp as wp
 
@@ -251,8 +253,9 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None):
     upper = wp.empty(max(n, 1), dtype=wp.vec3)
     if n:
         wp.launch(bvh_build.compute_triangle_bounds, n, inputs=[points, indices], outputs=[lower, upper])
-    tree = build_tree(lower[:n], upper[:n], seg, max(n_meshes, 1), points.device, max_leaf=max_leaf or 8)
-    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec3)
+    tree = build_tree(lower[:n], upper[:n], seg, max(n_meshes, 1), points.device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
+                      c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect)  # fmt: skip
+    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4)
     tri_prim = wp.empty(max(n, 1), dtype=wp.int32)
     if n:
         wp.launch(bvh_build.gather_triangles, n, inputs=[tree.order, points, indices, seg, seg_first],
@@ -327,9 +330,9 @@ def _finish(device, blas, meshes, quadrics, instances):
                       wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
                       wp.zeros(n_i, dtype=wp.int32, device=device), 1, device, max_leaf=1)  # fmt: skip
     s = AccelStruct()
-    s.blas_bounds, s.blas_child, s.blas_root = tree.bounds, tree.child, tree.roots
+    s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
-    s.tlas_bounds, s.tlas_child, s.tlas_order = tlas.bounds, tlas.child, tlas.order
+    s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
     s.tlas_root = int(tlas.roots.numpy()[0])
     s.inst_kind = wp.array(np.array([i.kind for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
     s.inst_geom = wp.array(np.array([i.geom for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
