@@ -314,14 +314,20 @@ def render_full(description, *, output=None, spp=None, halttime=None, resolution
 
     diagnostics = diagnostics if diagnostics is not None else Diagnostics()
     device = resolve_device(device, verbose)
+    t0 = time.monotonic()
     scene = compile_mod.compile_scene(description, device=device, seed=seed, resolution=resolution,
                                       output=output, diagnostics=diagnostics, verbose=verbose)
+    t1 = time.monotonic()
     film = scene.film
     # --spp is exact; the file's haltspp ends on a whole pixel pass, as 0.8
     halt_spp = spp if spp is not None else whole_passes(film.halt_spp, scene.pixelsamples)
     halt_time = halttime if halttime is not None else film.halt_time
     start_spp = compile_mod.resume_from_flm(scene, diagnostics)
     scene.prepare()
+    if verbose:
+        print(f"luxwarp: {device}: scene compiled in {t1 - t0:.2f} s, kernels ready after "
+              f"{time.monotonic() - t1:.2f} s more; {scene.samples_per_pass} samples per pass",
+              file=sys.stderr)
     loop = RenderLoop(
         scene, halt_spp=halt_spp, halt_time=halt_time,
         threads=(threads or default_threads(device)) if device.startswith("cpu") else 1, quiet=quiet,
