@@ -145,6 +145,31 @@ return a.data[i];
 def load_vec4(a: wp.array(dtype=wp.vec4), i: int) -> wp.vec4: ...
 
 
+# Plain min / max for the slab test: wp.min / wp.max propagate NaNs, which costs 4 instructions each on the CPU.
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return fminf(a, b);
+#else
+return a < b ? a : b;
+#endif
+"""
+)
+def fmin(a: float, b: float) -> float: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return fmaxf(a, b);
+#else
+return a > b ? a : b;
+#endif
+"""
+)
+def fmax(a: float, b: float) -> float: ...
+
+
 @wp.func
 def safe_inverse(d: wp.vec3) -> wp.vec3:
     """1/d with zero components replaced by a huge finite value of the right sign (no NaN in the slabs)."""
@@ -164,7 +189,7 @@ def slab_entry(lo: wp.vec3, hi: wp.vec3, o_scaled: wp.vec3, inv_d: wp.vec3, tmin
     ty1 = hi[1] * inv_d[1] - o_scaled[1]
     tz0 = lo[2] * inv_d[2] - o_scaled[2]
     tz1 = hi[2] * inv_d[2] - o_scaled[2]
-    t_near = wp.max(wp.max(wp.min(tx0, tx1), wp.min(ty0, ty1)), wp.max(wp.min(tz0, tz1), tmin))
+    t_near = fmax(fmax(fmin(tx0, tx1), fmin(ty0, ty1)), fmax(fmin(tz0, tz1), tmin))
     # 1 + 2 ulp widening of the exit keeps hits on box faces robust (Ize 2013)
-    t_far = wp.min(wp.min(wp.max(tx0, tx1), wp.max(ty0, ty1)), wp.min(wp.max(tz0, tz1), tmax)) * 1.00000024
+    t_far = fmin(fmin(fmax(tx0, tx1), fmax(ty0, ty1)), fmin(fmax(tz0, tz1), tmax)) * 1.00000024
     return wp.where(t_near <= t_far, t_near, FLT_BIG)

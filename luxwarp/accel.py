@@ -11,7 +11,7 @@ import numpy as np
 KIND_MESH = 0
 KIND_QUADRIC = 1
 DEFAULT_MAX_LEAF = 8  # triangles per leaf at most
-DEFAULT_C_ISECT = 1.0  # SAH cost of a triangle test relative to a node visit (leaf collapse decision)
+DEFAULT_C_ISECT = 0.5  # SAH cost of a triangle test relative to a node visit (leaf collapse decision)
 MOTION_BOUND_SAMPLES = 33  # times at which a moving instance's box is sampled (plus a chord margin)
 
 
