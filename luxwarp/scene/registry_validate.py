@@ -219,7 +219,7 @@ def _check_choices(spec, ps, p, diagnostics) -> None:
             continue
         sub = support.choice_substitute(spec.category, spec.canonical, ps.name, value)
         if sub is not None and spec.status == SUPPORTED:
-            diagnostics.warning(p.loc, f'{_decl(p)} "{value}" of {_owner(spec)} is not supported '
+            diagnostics.warn_once(("registry-choice", spec.category, spec.name, ps.name, value), p.loc, f'{_decl(p)} "{value}" of {_owner(spec)} is not supported '
                                        f'by luxwarp yet: "{sub}" is used instead')
 
 

@@ -72,3 +72,11 @@ def test_an_ignored_parameter_warns_once_per_type_and_name():
         'bump mapping comes with the materials issue)',
         's.lxs:7:16: warning: "bool generatetangents" of shape "sphere" (a LuxRender 1.x parameter) is ignored '
         '(not supported by luxwarp yet: normal maps (LuxRender 1.x) are not supported)']
+
+
+def test_a_substituted_choice_warns_once_per_value():
+    _, d = _load('SurfaceIntegrator "path" "string lightstrategy" ["powerimp"]\nWorldBegin\nWorldEnd\n'
+                 'SurfaceIntegrator "path" "string lightstrategy" ["powerimp"]\nWorldBegin\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:1:26: warning: "string lightstrategy" "powerimp" of surface integrator "path" is not '
+        'supported by luxwarp yet: "auto" is used instead']
