@@ -127,7 +127,24 @@ class Builder(WorldStatements):
         camera = self._option("Camera", loc, type_name, params)
         if camera is not None:
             camera.world_from_camera = world_from_camera
+            camera.world_from_camera_end = self._camera_end(camera)
         self.named_coords["camera"] = world_from_camera
+
+    def _camera_end(self, camera):
+        """The shutter-close camera-to-world from "string endtransform" (a named coordinate system
+        holding the world-to-camera CTM, resolved now, as 0.8 does); None when there is none."""
+        name = camera.params.find_string("endtransform", "")
+        if not name:
+            return None
+        p = camera.params.get("endtransform", "string")
+        if name not in self.named_coords:  # 0.8 silently keeps the camera still
+            self.diag.warning(p.loc, f'camera "endtransform": undefined coordinate system "{name}"; '
+                                     "the camera does not move" + did_you_mean(name, self.named_coords))
+            return None
+        end = xf.inverse(self.named_coords[name])
+        if end is None:
+            self.diag.error(p.loc, f'camera "endtransform": coordinate system "{name}" is singular')
+        return end
 
     def _option_statement(name):  # noqa: N805 - a class-body helper
         def statement(self, loc, type_name, params):

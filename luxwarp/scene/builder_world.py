@@ -334,11 +334,10 @@ class WorldStatements:
         if obj is None:
             return
         end = self.named_coords.get(coordsys)
-        if end is None:  # 0.8: SEVERE, then interpolates towards identity
-            self.diag.warning(loc, f'MotionInstance: undefined coordinate system "{coordsys}"; the end '
-                                   "transform is the identity (as in LuxRender 0.8)"
-                                   + did_you_mean(coordsys, self.named_coords))
-            end = np.eye(4)
+        if end is None:  # 0.8: SEVERE (then it interpolates towards identity)
+            self.diag.error(loc, f'MotionInstance: undefined coordinate system "{coordsys}"'
+                                 + did_you_mean(coordsys, self.named_coords))
+            return
         instance = self._instance(loc, obj)
         instance.motion_end = end.copy()
         instance.time_start, instance.time_end = float(t0), float(t1)

@@ -165,12 +165,10 @@ def test_instance_errors():
 def test_motion_instance():
     d = Diagnostics()
     desc = world(f'ObjectBegin "o"\n{SPHERE}\nObjectEnd\nTransformBegin\nTranslate 0 0 1\n'
-                 'CoordinateSystem "end"\nTransformEnd\nMotionInstance "o" 0 1 "end"\n'
-                 'MotionInstance "o" 0.5 1 "nowhere"', d)
-    good, bad = desc.instances
-    assert np.allclose(good.motion_end[:3, 3], [0, 0, 1]) and good.time_end == 1.0
-    assert np.allclose(bad.motion_end, np.eye(4)) and bad.time_start == 0.5
-    assert 'undefined coordinate system "nowhere"' in d.warnings[0].message
+                 'CoordinateSystem "end"\nTransformEnd\nMotionInstance "o" 0.5 1 "end"', d)
+    (good,) = desc.instances
+    assert np.allclose(good.motion_end[:3, 3], [0, 0, 1]) and (good.time_start, good.time_end) == (0.5, 1.0)
+    # an undefined end: an error (0.8: SEVERE); tests/scene/test_builder_transforms.py
 
 
 def test_portals_attach_to_the_current_light():

@@ -133,3 +133,42 @@ def test_world_begin_resets_the_ctm_and_stores_camera():
 def test_no_camera_statement_gives_the_default_camera():
     desc = load("WorldBegin\nWorldEnd")
     assert desc.camera.type == "perspective" and np.allclose(desc.camera.world_from_camera, np.eye(4))
+
+
+def test_camera_endtransform_is_resolved_at_camera():
+    from luxwarp.lxs.errors import Diagnostics
+    from luxwarp.scene.loader import load_string
+
+    d = Diagnostics()
+    desc = load_string('Translate 0 0 5\nCoordinateSystem "end"\nIdentity\nTranslate 0 0 2\n'
+                       'Camera "perspective" "string endtransform" ["end"]\nWorldBegin\nWorldEnd', diagnostics=d)
+    assert not d.items
+    assert np.allclose(desc.camera.world_from_camera[:3, 3], [0, 0, -2])
+    assert np.allclose(desc.camera.world_from_camera_end[:3, 3], [0, 0, -5])  # camera-to-world at close
+    desc = load_string('Camera "perspective"\nWorldBegin\nWorldEnd')
+    assert desc.camera.world_from_camera_end is None
+
+
+def test_camera_endtransform_undefined_warns():
+    from luxwarp.lxs.errors import Diagnostics
+    from luxwarp.scene.loader import load_string
+
+    d = Diagnostics()
+    desc = load_string('CoordinateSystem "end"\nCamera "perspective" "string endtransform" ["ned"]\n'
+                       'WorldBegin\nWorldEnd', diagnostics=d)
+    assert [str(w) for w in d.warnings] == [
+        '<string>:2:22: warning: camera "endtransform": undefined coordinate system "ned"; the camera does '
+        'not move (did you mean "end"?)']
+    assert desc.camera.world_from_camera_end is None
+
+
+def test_motion_instance_with_undefined_end_is_an_error():
+    from luxwarp.lxs.errors import Diagnostics, SceneError
+    from luxwarp.scene.loader import load_string
+
+    d = Diagnostics()
+    with pytest.raises(SceneError):
+        load_string('WorldBegin\nObjectBegin "o"\nShape "sphere"\nObjectEnd\nCoordinateSystem "end"\n'
+                    'MotionInstance "o" 0 1 "edn"\nWorldEnd', diagnostics=d)
+    assert [str(e) for e in d.errors] == [
+        '<string>:6:1: error: MotionInstance: undefined coordinate system "edn" (did you mean "end"?)']
