@@ -100,6 +100,45 @@ def mark_merges(nn: wp.array(dtype=wp.int32), state: wp.array(dtype=wp.int32), m
     keep_flag[i] = wp.where(mutual == 1 and i > j, 0, 1)
 
 
+@wp.func
+def create_node(
+    a: int,
+    b: int,
+    node: int,
+    n_leaves: int,
+    c_trav: float,
+    c_isect: float,
+    max_leaf: int,
+    node_lo: wp.array(dtype=wp.vec3),
+    node_hi: wp.array(dtype=wp.vec3),
+    node_cost: wp.array(dtype=float),
+    node_count: wp.array(dtype=wp.int32),
+    node_seg: wp.array(dtype=wp.int32),
+    node_child: wp.array(dtype=wp.vec2i),
+    node_collapse: wp.array(dtype=wp.int32),
+):
+    """Inner node `node` over clusters a, b: box, primitive count, and the SAH leaf-collapse decision."""
+    lo = wp.min(node_lo[a], node_lo[b])
+    hi = wp.max(node_hi[a], node_hi[b])
+    e = wp.max(hi - lo, wp.vec3(0.0))
+    area = 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+    count = node_count[a] + node_count[b]
+    split_cost = c_trav * area + node_cost[a] + node_cost[b]
+    leaf_cost = c_isect * area * float(count)
+    collapse = int(0)
+    cost = split_cost
+    if count <= max_leaf and leaf_cost <= split_cost:
+        collapse = 1
+        cost = leaf_cost
+    node_lo[node] = lo
+    node_hi[node] = hi
+    node_cost[node] = cost
+    node_count[node] = count
+    node_seg[node] = node_seg[a]
+    node_child[node - n_leaves] = wp.vec2i(a, b)
+    node_collapse[node - n_leaves] = collapse
+
+
 @wp.kernel
 def merge_and_compact(
     clusters: wp.array(dtype=wp.int32),
@@ -131,25 +170,8 @@ def merge_and_compact(
         a = c
         b = clusters[j]
         node = first_new_id + (j - keep_scan[j])  # removed partners are numbered densely by the keep scan
-        lo = wp.min(node_lo[a], node_lo[b])
-        hi = wp.max(node_hi[a], node_hi[b])
-        e = wp.max(hi - lo, wp.vec3(0.0))
-        area = 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
-        count = node_count[a] + node_count[b]
-        split_cost = c_trav * area + node_cost[a] + node_cost[b]
-        leaf_cost = c_isect * area * float(count)
-        collapse = int(0)
-        cost = split_cost
-        if count <= max_leaf and leaf_cost <= split_cost:
-            collapse = 1
-            cost = leaf_cost
-        node_lo[node] = lo
-        node_hi[node] = hi
-        node_cost[node] = cost
-        node_count[node] = count
-        node_seg[node] = node_seg[a]
-        node_child[node - n_leaves] = wp.vec2i(a, b)
-        node_collapse[node - n_leaves] = collapse
+        create_node(a, b, node, n_leaves, c_trav, c_isect, max_leaf, node_lo, node_hi, node_cost, node_count, node_seg,
+                    node_child, node_collapse)  # fmt: skip
         c = node
     clusters_out[keep_scan[i]] = c
 

@@ -11,14 +11,14 @@ import time
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_ploc, bvh_refit
+from luxwarp.kernels import bvh_build, bvh_ploc, bvh_ploc_tail, bvh_refit
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
 MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
 SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
-SYNC_BELOW = 4096  # fewer clusters than this: read back 4x less often (the blind launches are tiny)
+TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
 
 @dataclass
@@ -148,12 +148,12 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
     node_collapse = wp.empty(n - 1, dtype=wp.int32, device=device)
     clusters = [wp.empty(n, dtype=wp.int32, device=device) for _ in range(2)]
     nn, merge_flag, keep_flag, keep_scan = (wp.empty(n, dtype=wp.int32, device=device) for _ in range(4))
-    state = wp.array([n, 0, 1], dtype=wp.int32, device=device)
-    round_info = wp.zeros(MAX_PLOC_ROUNDS + 4 * SYNC_EVERY, dtype=wp.vec2i, device=device)
+    state = wp.array([n, 0, 1, 0, 0], dtype=wp.int32, device=device)
+    round_info = wp.zeros(MAX_PLOC_ROUNDS + TAIL_CLUSTERS + SYNC_EVERY, dtype=wp.vec2i, device=device)
     wp.launch(bvh_ploc.init_leaves, n, inputs=[order, lower, upper, seg, costs[1]],
               outputs=[node_lo, node_hi, node_cost, node_count, node_seg, clusters[0]], device=device)  # fmt: skip
-    bound, n_rounds = n, 0  # bound: host-side upper bound of the live clusters (launch size)
-    while True:
+    bound, n_rounds, done = n, 0, False  # bound: host-side upper bound of the live clusters (launch size)
+    while bound > TAIL_CLUSTERS and not done:
         cur, nxt = clusters[n_rounds % 2], clusters[(n_rounds + 1) % 2]
         wp.launch(bvh_ploc.find_nearest, bound, inputs=[cur, state, radius, node_lo, node_hi, node_seg],
                   outputs=[nn], device=device)  # fmt: skip
@@ -165,17 +165,28 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
         wp.launch(bvh_ploc.finish_round, 1, inputs=[n_rounds, n, keep_flag, keep_scan],
                   outputs=[state, round_info], device=device)  # fmt: skip
         n_rounds += 1
-        if n_rounds % (SYNC_EVERY if bound > SYNC_BELOW else 4 * SYNC_EVERY) == 0:
-            n_cur, created, merges = (int(v) for v in state.numpy())
+        if n_rounds % SYNC_EVERY == 0:
+            n_cur, _, merges, _, _ = (int(v) for v in state.numpy())
             bound = max(n_cur, 1)
-            if merges == 0:
-                break
-            if n_rounds >= MAX_PLOC_ROUNDS:  # pathological input (should not happen): the caller uses LBVH
+            done = merges == 0  # only whole segments are left (more segments than TAIL_CLUSTERS)
+            if n_rounds >= MAX_PLOC_ROUNDS:  # stalled (pathological input): the caller uses LBVH
                 return None, 1 << 30
+    cur = clusters[n_rounds % 2]
+    if not done:
+        threads = TAIL_CLUSTERS if wp.get_device(device).is_cuda else 1
+        state_np = state.numpy()
+        state_np[4] = n_rounds
+        state.assign(state_np)
+        wp.launch(bvh_ploc_tail.ploc_tail, threads,
+                  inputs=[cur, clusters[(n_rounds + 1) % 2], nn, n_rounds, n, threads, *costs],
+                  outputs=[state, node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse,
+                           round_info], device=device, block_dim=threads)  # fmt: skip
+    n_cur, created, _, _, tail_end = (int(v) for v in state.numpy())
+    n_rounds = n_rounds if done else tail_end
     rounds = [(int(f), int(c)) for f, c in round_info.numpy()[:n_rounds] if c > 0]
     if phases:
         phases.mark(f"ploc {n_rounds} rounds")
-    roots_list = clusters[n_rounds % 2]
+    roots_list = cur
     node_offset = wp.empty(total, dtype=wp.int32, device=device)
     node_depth = wp.empty(total, dtype=wp.int32, device=device)
     max_depth = wp.ones(1, dtype=wp.int32, device=device)

@@ -146,3 +146,22 @@ def test_triangle_bounds_kernel(device):
               wp.array([0, 1, 2], dtype=wp.int32, device=device)], outputs=[lo, hi], device=device)  # fmt: skip
     np.testing.assert_allclose(lo.numpy()[0], [-1, 0, 0])
     np.testing.assert_allclose(hi.numpy()[0], [1, 5, 3])
+
+
+def test_many_meshes_more_than_the_tail(device):
+    """More meshes than PLOC's single-block tail handles: the rounds end with one cluster per mesh."""
+    n_mesh, per = 300, 3
+    rng = np.random.default_rng(4)
+    meshes = []
+    for m in range(n_mesh):
+        tris = (rng.uniform(-1, 1, (per, 1, 3)) * 0.1 + [m * 0.3, 0, 0] + rng.normal(0, 0.02, (per, 3, 3))).astype(np.float32)
+        meshes.append(MeshInput(tris.reshape(-1, 3), np.arange(3 * per, dtype=np.int32).reshape(-1, 3)))
+    accel = build_accel(device, meshes)
+    roots = accel.blas_tree.roots.numpy()
+    order = accel.blas_tree.order.numpy()
+    for m in (0, 17, n_mesh - 1):
+        slots, _ = collect_leaves(accel.blas_tree, int(roots[m]))
+        assert sorted(order[slots].tolist()) == list(range(m * per, (m + 1) * per))
+    c = meshes[17].positions.astype(np.float64).reshape(-1, 3, 3).mean(1)[1]
+    h = trace(accel, np.array([c + [0, 0, 5]], np.float32), np.array([[0, 0, -1]], np.float32), device)
+    assert h["hit"][0] == 1 and h["geom"][0] == 17 and h["inst"][0] == 17
