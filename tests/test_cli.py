@@ -145,6 +145,20 @@ def test_dump_round_trip(scene):
     assert "WorldBegin" in first and first.rstrip().endswith("WorldEnd")
 
 
+def test_dump_keeps_the_camera_end_transform_and_adds_no_warnings():
+    from luxwarp.lxs.errors import Diagnostics
+
+    text = ('Translate 0 0 5\nCoordinateSystem "end"\nIdentity\nTranslate 0 0 2\n'
+            'Camera "perspective" "string endtransform" ["end"]\nWorldBegin\nWorldEnd')
+    d = Diagnostics()
+    desc = load_string(text, diagnostics=d)
+    dumped = dump_description(desc)
+    assert "VolumeIntegrator" not in dumped  # 0.8's default, no parameters: left implicit
+    back = load_string(dumped, diagnostics=d)
+    assert not d.items
+    assert (abs(back.camera.world_from_camera_end - desc.camera.world_from_camera_end) < 1e-12).all()
+
+
 def test_dump_preserves_the_description():
     desc = load_file(ROOT / "scenes" / "instances.lxs")
     back = load_string(dump_description(desc), path=desc.path)

@@ -61,12 +61,20 @@ class _Names:
 
 def dump_description(desc) -> str:
     lines = [f"# luxwarp --dump of {desc.path}"]
+    from .builder import OPTIONS
+
     for statement, field in _OPTION_FIELDS:
         entity = getattr(desc, field)
-        if entity is not None:
+        # 0.8's default with no parameters is what an absent statement gives: left out, so that
+        # the dump does not gain the warnings an explicit (substituted) default draws
+        if entity is not None and (entity.type != OPTIONS[statement][2] or len(entity.params)):
             lines.append(f"{statement} {quote(entity.type)}{params_text(entity.params)}")
     cam = desc.camera
     if cam is not None:
+        end = getattr(cam, "world_from_camera_end", None)
+        end_name = cam.params.find_string("endtransform", "")
+        if end is not None and end_name:  # the shutter-close transform, as the named system it was
+            lines += [_transform(xf.inverse(end)), f"CoordinateSystem {quote(end_name)}"]
         camera_from_world = xf.inverse(cam.world_from_camera)
         lines.append(_transform(camera_from_world if camera_from_world is not None else cam.world_from_camera))
         lines.append(f"Camera {quote(cam.type)}{params_text(cam.params)}")
