@@ -48,13 +48,11 @@ def _chroma(cs):
 
 
 def _ldr_planes(ldr_linear, alpha, ch, gamma):
-    """Channels from Limit-ed linear RGB; grey = Rec.709 Y before the gamma power."""
+    """Channels from Limit-ed linear RGB: the gamma power first, then (Y, YA) the
+    Rec.709 Y of the gamma-encoded RGB, as 0.8's PNG/TGA writers take Y() of the
+    colours they are given (already Limit-ed and raised to 1/gamma)."""
     from .pipeline import apply_gamma
 
-    if ch.startswith("Y"):
-        grey = apply_gamma(ldr_linear @ GREY_LDR, gamma)
-        planes = [grey] + ([alpha] if ch.endswith("A") else [])
-        return np.stack(planes, axis=-1)
     return outputs.assemble(apply_gamma(ldr_linear, gamma), alpha, ch, GREY_LDR)
 
 

@@ -62,10 +62,10 @@ def _ldr_expected(film, xyz, alpha, channels):
     cs = ColourSpace.from_settings(film.settings)
     avg = xyz[..., 1].mean()
     lim = limit(imaging(xyz, film.settings, cs, None, avg), film.settings.ldr_clamp_method, cs)
+    g = apply_gamma(lim, 2.2)
     if channels.startswith("Y"):
-        planes = [apply_gamma(lim @ GREY_LDR, 2.2)]
+        planes = [g @ GREY_LDR]  # 0.8: Y() of the gamma-encoded colours
     else:
-        g = apply_gamma(lim, 2.2)
         planes = [g[..., k] for k in range(3)]
     if channels.endswith("A"):
         planes.append(alpha)
@@ -106,6 +106,24 @@ def test_tga(make_film, tmp_path, channels):
     from PIL import Image
 
     np.testing.assert_array_equal(np.array(Image.open(str(tmp_path / "luxout.tga"))).reshape(img.shape), img)
+
+
+def test_grey_is_y_of_the_gamma_encoded_colour(make_film, tmp_path):
+    """0.8's PNG/TGA writers take Y() of the Limit-ed, gamma-encoded RGB (pngio.cpp,
+    tgaio.cpp), not the gamma of the linear Y: for pure red they differ a lot."""
+    film = make_film({"xresolution": 1, "yresolution": 1, "write_png_channels": "Y",
+                      "write_tga": True, "write_tga_channels": "Y", "tonemapkernel": "linear",
+                      "linear_sensitivity": 10.0, "linear_exposure": 1.0, "linear_fstop": 1.0})
+    cs = ColourSpace.from_settings(film.settings)
+    film.xyza[0, 0, 0, :3] = cs.xyz_from_rgb @ np.array([0.5, 0.0, 0.0])  # linear scale 1
+    film.weight[0] = 1.0
+    film.write_outputs()
+    # linear tone map s = 1/1^2 * 10/10 * (118/255)^1; in gamut and < 1, so no Limit
+    red = (0.5 * 118.0 / 255.0) ** (1 / 2.2)
+    png = outputs.read_png(str(tmp_path / "luxout.png"))[0][0, 0, 0]
+    tga = outputs.read_tga(str(tmp_path / "luxout.tga"))[0, 0, 0]
+    assert png == int(np.floor(255 * 0.212671 * red))
+    assert tga == int(np.floor(256 * 0.212671 * red))
 
 
 def test_quantisation_png_vs_tga():
