@@ -72,9 +72,13 @@ def fast_numbers(span: bytes):
     if not span or span.isspace() or span.translate(None, _NUM_CHARS):
         return None
     try:
-        if not any(m in span for m in _FLOAT_MARKS):
-            # integer runs (mesh indices) parse ~8x faster than floats
-            return np.fromstring(span, dtype=np.int64, sep=" ").astype(np.float64)
+        if not any(m in span for m in _FLOAT_MARKS) and b"-" not in span and b"+" not in span:
+            # unsigned integer runs (mesh indices) parse ~8x faster than floats (NumPy's integer
+            # reader takes a lone sign for 0 and drops the sign of -0: signed runs go the float way)
+            ints = np.fromstring(span, dtype=np.int64, sep=" ")
+            if not len(ints) or ints.max() < 2 ** 53:  # (it saturates at 2^63)
+                return ints.astype(np.float64)
+            return np.fromstring(span, dtype=np.float64, sep=" ")
         if b"e" not in span and b"E" not in span:
             values = _fixed_point(span)
             if values is not None:

@@ -145,3 +145,33 @@ def test_byte_order_mark_is_skipped_with_one_warning():
     ts = toks(b"\xef\xbb\xbfWorldBegin", d)
     assert [(t.kind, t.value, t.loc.col) for t in ts] == [(IDENT, "WorldBegin", 1)]
     assert [w.message for w in d.warnings] == ["UTF-8 byte-order mark skipped"]
+
+
+@pytest.mark.parametrize("span", [b"+3 -0 007", b"-", b"1 - 2", b"1 +", b"- 1", b"99999999999999999999"])
+def test_integer_fast_path_keeps_signs_and_big_numbers(span):
+    # NumPy's integer reader reads a lone sign as 0 and drops -0's sign: those spans must not use it
+    from luxwarp.lxs.tokens import fast_numbers
+
+    exact = [t.value for t in toks(b"X " + span) if t.kind is NUMBER]
+    fast = fast_numbers(span)
+    assert fast is None or (fast.tolist() == exact and np.signbit(fast).tolist() == np.signbit(exact).tolist())
+    (array_or_bracket, *_) = toks(b"[" + span + b"]")
+    if array_or_bracket.kind is ARRAY:
+        assert array_or_bracket.value.tolist() == exact
+
+
+def test_fast_path_equals_the_exact_path_on_random_number_soup():
+    from hypothesis import given, settings, strategies as st
+
+    from luxwarp.lxs.tokens import fast_numbers
+
+    @settings(max_examples=400, deadline=None, derandomize=True)
+    @given(st.text(alphabet="0123456789-+.eE \n", max_size=24))
+    def check(text):
+        span = text.encode()
+        fast = fast_numbers(span)
+        if fast is not None:
+            exact = [t.value for t in toks(b"X " + span, Diagnostics()) if t.kind is NUMBER]
+            assert fast.tolist() == exact and np.signbit(fast).tolist() == np.signbit(exact).tolist(), span
+
+    check()
