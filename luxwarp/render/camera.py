@@ -241,9 +241,11 @@ def wants_autofocus(camera) -> bool:
 
 def autofocus_raster(sample_extent) -> tuple:
     """0.8's autofocus raster point: half the sample extent's size, NOT offset by its start
-    (so it is off-centre with a crop window or a wide filter; fact sheet §3.3)."""
-    x0, x1, y0, y1 = sample_extent
-    return (0.5 * (x1 - x0), 0.5 * (y1 - y0))
+    (so it is off-centre with a crop window or a wide filter; fact sheet §3.3). 0.8 halves
+    the integer sizes in integer arithmetic (perspective.cpp AutoFocus), so odd sizes
+    round down."""
+    x0, x1, y0, y1 = (int(v) for v in sample_extent)
+    return (float((x1 - x0) // 2), float((y1 - y0) // 2))
 
 
 def pinhole_ray(cam, raster_x: float, raster_y: float):

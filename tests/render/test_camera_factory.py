@@ -111,6 +111,8 @@ def test_autofocus_targets_0_8s_off_centre_point():
     cam = make_camera(c, 200, 100)
     extent = (-2, 202, -2, 102)
     assert autofocus_raster(extent) == (102.0, 52.0)  # not (100, 50): 0.8 ignores the start offset
+    # odd extent sizes: 0.8 halves them in integer arithmetic ((xend - xstart) / 2 on ints)
+    assert autofocus_raster((-2, 203, -2, 100)) == (102.0, 51.0)
     seen = []
 
     def trace(o, d, tmin, tmax):
