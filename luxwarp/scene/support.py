@@ -37,10 +37,8 @@ SUBSTITUTED_TYPES = {
     ("light", "projection"): ("spot", _LIGHTS_LATER),
     ("light", "infinitesample"): ("infinite", "constant colour L, no map, " + _LIGHTS_LATER),
     ("light", "sky"): ("infinite", _LIGHTS_LATER),
-    ("light", "sky2"): ("infinite", _LIGHTS_LATER),
     ("light", "sun"): ("distant", _LIGHTS_LATER),
     ("light", "sunsky"): ("distant + infinite", _LIGHTS_LATER),
-    ("light", "sunsky2"): ("distant + infinite", _LIGHTS_LATER),
 }
 _MATTE_TOO = ("mattetranslucent", "glossy", "glossy_lossy", "substrate", "plastic",
               "glossytranslucent", "metal", "shinymetal", "mirror", "glass", "glass2", "roughglass",
@@ -54,6 +52,9 @@ _TEXTURES_LATER = "rendered as a neutral grey or its constant value until the te
 # (category, type) -> note: accepted into the description, not rendered (warns once)
 UNSUPPORTED_TYPES = {
     ("light", "area"): 'LuxRender 0.8 has no LightSource "area" (use AreaLightSource "area"); skipped',
+    # luxwarp.render.lights builds sun/sky/sunsky stand-ins but not these two 1.x names (yet)
+    ("light", "sky2"): "no light is added " + _LIGHTS_LATER,
+    ("light", "sunsky2"): "no light is added " + _LIGHTS_LATER,
     ("volume", "homogeneous"): "volume regions are ignored until the volumes issue",
     ("volume", "homogenous"): "volume regions are ignored until the volumes issue",
     ("volume", "exponential"): "volume regions are ignored until the volumes issue",

@@ -80,3 +80,19 @@ def test_a_substituted_choice_warns_once_per_value():
     assert [str(w) for w in d.warnings] == [
         's.lxs:1:26: warning: "string lightstrategy" "powerimp" of surface integrator "path" is not '
         'supported by luxwarp yet: "auto" is used instead']
+
+
+def test_light_statuses_match_what_the_light_builder_builds():
+    """support.py's claim for every light type against luxwarp.render.lights: a substituted
+    or supported type adds at least one light, an unsupported ("ignored") one adds none."""
+    from luxwarp.data.spectra import SpdTable
+    from luxwarp.render.lights import LightBuilder
+
+    for name in registry.types_of("light"):
+        spec = registry.lookup("light", name)
+        desc, d = _load(f'WorldBegin\nLightSource "{name}"\nWorldEnd')
+        builder = LightBuilder(SpdTable(), ["default"], d)
+        for light in desc.lights:
+            builder.add_light(light)
+        built = len(builder.rows) > 0
+        assert built == (spec.status != "unsupported"), (name, spec.status, len(builder.rows))
