@@ -191,6 +191,12 @@ def bench_size(n_tris, device, args):
         "luxwarp", lambda: build_accel_from_device(device, points, indices), lambda a: a.sah_cost(0),
         trace_luxwarp, rays, device, build_rep, trace_rep)  # fmt: skip
     rows.append(lux_row)
+    for v in args.variants:  # extra luxwarp rows with other leaf parameters, "max_leaf:c_isect"
+        ml, ci = v.split(":")
+        row, _ = run_builder(
+            f"luxwarp[{v}]", lambda ml=int(ml), ci=float(ci): build_accel_from_device(device, points, indices, max_leaf=ml, c_isect=ci),
+            lambda a: a.sah_cost(0), trace_luxwarp, rays, device, build_rep, trace_rep)  # fmt: skip
+        rows.append(row)
     ctors = ["sah", "lbvh"] if cuda else ["sah"]
     for ctor in ctors:
         rep = 1 if (ctor == "sah" and len(tris) > 1_000_000) else build_rep
@@ -212,6 +218,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--primary-side", type=int, default=0, help="primary rays = side x side (default 1024 cuda, 96 cpu)")
     ap.add_argument("--random-rays", type=int, default=0, help="incoherent / shadow rays (default side^2)")
+    ap.add_argument("--variants", nargs="*", default=[], help="extra luxwarp builds, each max_leaf:c_isect")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     wp.config.quiet = True
