@@ -75,11 +75,16 @@ class Builder(WorldStatements):
         return entity
 
     def _resolve_textures(self, entity) -> None:
+        tex_class = getattr(entity, "tex_class", None)
         for p in entity.params:
             if p.type != "texture":
                 continue
-            pspec = entity.spec.params.get(p.name) if entity.spec is not None else None
-            want = getattr(pspec, "texture_class", None)
+            want = None
+            if entity.spec is not None:
+                slots = [c for c in entity.spec.params.candidates(p.name) if c.accepts_type("texture", tex_class)]
+                if not slots:  # unknown, or not a texture slot: 0.8 never looks the name up
+                    continue  # (the registry warns that the parameter is ignored)
+                want = slots[0].texture_class
             tex = self._find_texture(p.values[0], want, p.loc, p.name)
             if tex is not None:
                 entity.textures[p.name] = tex

@@ -386,3 +386,21 @@ def test_check_summary_counts_box_and_plane_triangles():
 
     desc = world('Shape "box"\nShape "plane"')
     assert "shapes: 2, triangles: 14" in summary(desc)
+
+
+def test_texture_names_are_only_looked_up_for_texture_slots():
+    # 0.8 never reads a texture parameter that is unknown or not a texture slot: warnings, no error
+    d = Diagnostics()
+    desc = world('Shape "sphere" "float radius" "t"\nMaterial "matte" "texture foo" "nosuch"', d)
+    assert desc.shapes[0].textures == {} and d.errors == []
+    assert [str(w) for w in d.warnings] == [
+        '<string>:2:16: warning: "float radius" given the unbracketed string "t": read as a texture reference '
+        '(write "texture radius" ["t"])',
+        '<string>:2:16: warning: "texture radius" is ignored: shape "sphere" reads radius as a float '
+        '("float radius")',
+        '<string>:3:18: warning: unknown parameter "texture foo" for material "matte"']
+    errs = errors_of('WorldBegin\nTexture "a" "float" "constant"\n'
+                     'Texture "b" "color" "band" "texture tex1" "a" "texture tex2" "zz" "float offsets" [0 1]\n'
+                     'WorldEnd')
+    assert errs == ['<string>:3:28: error: texture "a" is a float texture, but "tex1" needs a color texture',
+                    '<string>:3:47: error: undefined texture "zz"']
