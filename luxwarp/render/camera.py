@@ -121,6 +121,9 @@ def make_camera(camera, xresolution, yresolution=None, diagnostics: Diagnostics 
 
     diag = diagnostics if diagnostics is not None else Diagnostics()
     loc = getattr(camera, "loc", None)
+    # a camera from the loader was validated: the registry (and the scene builder, for
+    # endtransform) already warned about its bad choices and the realistic type
+    validated = getattr(camera, "spec", None) is not None
     type_name = camera.type if camera is not None else "perspective"
     if type_name not in CAMERA_TYPES:
         diag.warning(loc, f'unknown camera type "{type_name}"; using "perspective"')
@@ -155,10 +158,10 @@ def make_camera(camera, xresolution, yresolution=None, diagnostics: Diagnostics 
         yon = max(yon, hither)
     cam.hither, cam.yon = hither, yon
 
-    _set_lens(cam, camera, type_name, diag, focal_distance)
-    _set_shutter_and_motion(cam, camera, diag)
+    _set_lens(cam, camera, type_name, diag, focal_distance, validated)
+    _set_shutter_and_motion(cam, camera, diag, validated)
     cam.env_x_sign = -1.0 if environment_1x else 1.0
-    if type_name == "realistic":
+    if type_name == "realistic" and not validated:
         diag.warning(loc, 'the "realistic" camera is not functional in LuxRender 0.8 (every camera ray is '
                           'rejected); luxwarp renders it black as 0.8 does. Use "perspective" instead.')
     return cam
@@ -170,7 +173,7 @@ def _vec4(v):
     return wp.vec4(*[float(x) for x in v])
 
 
-def _set_lens(cam, camera, type_name, diag, focal_distance):
+def _set_lens(cam, camera, type_name, diag, focal_distance, validated=False):
     loc = getattr(camera, "loc", None)
     radius = _value(camera, "lensradius", "float", 0.0)
     fd = _value(camera, "focaldistance", "float", 1e30)
@@ -180,7 +183,8 @@ def _set_lens(cam, camera, type_name, diag, focal_distance):
     power = _value(camera, "power", "integer", 3)
     dist_name = _value(camera, "distribution", "string", "uniform")
     if dist_name not in LENS_DISTRIBUTIONS:
-        diag.warning(loc, f'unknown lens distribution "{dist_name}"; using "uniform"')
+        if not validated:
+            diag.warning(loc, f'unknown lens distribution "{dist_name}"; using "uniform"')
         dist_name = "uniform"
     if type_name != "perspective":
         if radius > 0.0 and type_name in ("orthographic", "environment"):
@@ -198,13 +202,14 @@ def _set_lens(cam, camera, type_name, diag, focal_distance):
     cam.cos_half_blade = math.cos(math.pi / blades) if blades >= 3 else 1.0
 
 
-def _set_shutter_and_motion(cam, camera, diag):
+def _set_shutter_and_motion(cam, camera, diag, validated=False):
     loc = getattr(camera, "loc", None)
     cam.shutter_open = _value(camera, "shutteropen", "float", 0.0)
     cam.shutter_close = _value(camera, "shutterclose", "float", 1.0)
     name = _value(camera, "shutterdistribution", "string", "uniform")
     if name not in SHUTTER_DISTRIBUTIONS:
-        diag.warning(loc, f'unknown shutterdistribution "{name}"; using "uniform" (as 0.8)')
+        if not validated:
+            diag.warning(loc, f'unknown shutterdistribution "{name}"; using "uniform" (as 0.8)')
         name = "uniform"
     cam.shutter_distribution = SHUTTER_DISTRIBUTIONS[name]
 
@@ -212,7 +217,7 @@ def _set_shutter_and_motion(cam, camera, diag):
     cam.world_from_camera = _mat44(world_from_camera)
     end = getattr(camera, "world_from_camera_end", None)
     end_name = _value(camera, "endtransform", "string", "")
-    if end is None and end_name:
+    if end is None and end_name and not hasattr(camera, "world_from_camera_end"):
         diag.warning(loc, f'camera "endtransform" "{end_name}": the end transform is not available; '
                           "the camera does not move")
     t0, q0, s0 = decompose(np.linalg.inv(world_from_camera))

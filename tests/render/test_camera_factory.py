@@ -172,6 +172,23 @@ def test_camera_from_a_scene_file():
     np.testing.assert_allclose(top, np.array([0, 1, 0.5 * t]) / math.hypot(0.5 * t, 1), atol=1e-9)  # +z up
 
 
+@pytest.mark.parametrize("camera_line, word", [
+    ('Camera "realistic"', "realistic"),
+    ('Camera "perspective" "integer blades" [5] "string distribution" ["triangular"]', "triangular"),
+    ('Camera "perspective" "string shutterdistribution" ["box"]', "box"),
+    ('Camera "perspective" "string endtransform" ["nowhere"]', "nowhere"),
+])
+def test_loaded_camera_is_not_warned_about_twice(camera_line, word):
+    # the registry / scene builder already warn about these; make_camera must not repeat it
+    from luxwarp.scene.loader import load_string
+
+    diag = Diagnostics()
+    desc = load_string(camera_line + "\nWorldBegin\nWorldEnd\n", diagnostics=diag)
+    before = sum(word in w.message for w in diag.warnings)
+    make_camera(desc.camera, 20, 10, diag)
+    assert before == 1 and sum(word in w.message for w in diag.warnings) == 1, [str(w) for w in diag.warnings]
+
+
 def test_make_camera_takes_a_film_object():
     class FakeFilm:  # luxwarp.film.Film's full-resolution attributes
         xres, yres = 300, 100
