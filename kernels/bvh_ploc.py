@@ -209,6 +209,27 @@ def place_roots(
         off += node_count[c]
 
 
+@wp.func
+def place_children(
+    node: int,
+    n_leaves: int,
+    node_child: wp.array(dtype=wp.vec2i),
+    node_count: wp.array(dtype=wp.int32),
+    node_offset: wp.array(dtype=wp.int32),
+    node_depth: wp.array(dtype=wp.int32),
+    max_depth: wp.array(dtype=wp.int32),
+):
+    """Children take consecutive slot ranges of their parent's range (the parent is placed already)."""
+    ch = node_child[node - n_leaves]
+    off = node_offset[node]
+    dep = node_depth[node] + 1
+    node_offset[ch[0]] = off
+    node_offset[ch[1]] = off + node_count[ch[0]]
+    node_depth[ch[0]] = dep
+    node_depth[ch[1]] = dep
+    wp.atomic_max(max_depth, 0, dep)
+
+
 @wp.kernel
 def assign_offsets(
     first_id: int,
@@ -219,16 +240,8 @@ def assign_offsets(
     node_depth: wp.array(dtype=wp.int32),
     max_depth: wp.array(dtype=wp.int32),
 ):
-    """Top-down, one launch per round in reverse: children take consecutive slot ranges of their parent."""
-    node = first_id + wp.tid()
-    ch = node_child[node - n_leaves]
-    off = node_offset[node]
-    dep = node_depth[node] + 1
-    node_offset[ch[0]] = off
-    node_offset[ch[1]] = off + node_count[ch[0]]
-    node_depth[ch[0]] = dep
-    node_depth[ch[1]] = dep
-    wp.atomic_max(max_depth, 0, dep)
+    """Top-down, one launch per round in reverse order of creation."""
+    place_children(first_id + wp.tid(), n_leaves, node_child, node_count, node_offset, node_depth, max_depth)
 
 
 @wp.func

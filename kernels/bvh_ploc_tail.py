@@ -6,7 +6,7 @@ separate the phases. On the CPU the same kernel runs as a single thread (nthread
 
 import warp as wp
 
-from luxwarp.kernels.bvh_ploc import create_node, union_area
+from luxwarp.kernels.bvh_ploc import create_node, place_children, union_area
 
 wp.set_module_options({"enable_backward": False})
 
@@ -65,8 +65,13 @@ def ploc_tail(
     node_child: wp.array(dtype=wp.vec2i),
     node_collapse: wp.array(dtype=wp.int32),
     round_info: wp.array(dtype=wp.vec2i),
+    node_offset: wp.array(dtype=wp.int32),
+    node_depth: wp.array(dtype=wp.int32),
+    max_depth: wp.array(dtype=wp.int32),
 ):
-    """state = (clusters left, inner nodes so far, merges of the last round, compaction counter, rounds)."""
+    """state = (clusters left, inner nodes so far, merges of the last round, compaction counter, rounds).
+    After the rounds, the roots (one per segment) and the tail's nodes get their slot ranges top-down;
+    the host then places the earlier rounds."""
     tid = wp.tid()
     r = first_round
     while True:
@@ -103,3 +108,17 @@ def ploc_tail(
         if merges == 0:
             break
         r += 1
+    if tid == 0:
+        off = int(0)
+        for i in range(state[0]):
+            c = clusters[i]
+            node_offset[c] = off
+            node_depth[c] = 1
+            off += node_count[c]
+    block_barrier()
+    while r >= first_round:
+        info = round_info[r]
+        for k in range(tid, info[1], nthreads):
+            place_children(info[0] + k, n_leaves, node_child, node_count, node_offset, node_depth, max_depth)
+        block_barrier()
+        r -= 1

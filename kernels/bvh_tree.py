@@ -172,26 +172,23 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
             if n_rounds >= MAX_PLOC_ROUNDS:  # stalled (pathological input): the caller uses LBVH
                 return None, 1 << 30
     cur = clusters[n_rounds % 2]
-    if not done:
-        threads = TAIL_CLUSTERS if wp.get_device(device).is_cuda else 1
-        state_np = state.numpy()
-        state_np[4] = n_rounds
-        state.assign(state_np)
-        wp.launch(bvh_ploc_tail.ploc_tail, threads,
-                  inputs=[cur, clusters[(n_rounds + 1) % 2], nn, n_rounds, n, threads, *costs],
-                  outputs=[state, node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse,
-                           round_info], device=device, block_dim=threads)  # fmt: skip
-    n_cur, created, _, _, tail_end = (int(v) for v in state.numpy())
-    n_rounds = n_rounds if done else tail_end
-    rounds = [(int(f), int(c)) for f, c in round_info.numpy()[:n_rounds] if c > 0]
-    if phases:
-        phases.mark(f"ploc {n_rounds} rounds")
-    roots_list = cur
     node_offset = wp.empty(total, dtype=wp.int32, device=device)
     node_depth = wp.empty(total, dtype=wp.int32, device=device)
     max_depth = wp.ones(1, dtype=wp.int32, device=device)
-    wp.launch(bvh_ploc.place_roots, 1, inputs=[roots_list, n_cur, node_count], outputs=[node_offset, node_depth],
-              device=device)  # fmt: skip
+    if not done:  # the last rounds, and the placement of their nodes, in one block
+        threads = TAIL_CLUSTERS if wp.get_device(device).is_cuda else 1
+        wp.launch(bvh_ploc_tail.ploc_tail, threads,
+                  inputs=[cur, clusters[(n_rounds + 1) % 2], nn, n_rounds, n, threads, *costs],
+                  outputs=[state, node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse,
+                           round_info, node_offset, node_depth, max_depth], device=device, block_dim=threads)  # fmt: skip
+    else:
+        wp.launch(bvh_ploc.place_roots, 1, inputs=[cur, bound, node_count], outputs=[node_offset, node_depth],
+                  device=device)  # fmt: skip
+    n_cur, created = (int(v) for v in state.numpy()[:2])
+    rounds = [(int(f), int(c)) for f, c in round_info.numpy()[:n_rounds] if c > 0]  # the rounds before the tail
+    if phases:
+        phases.mark(f"ploc {n_rounds} rounds + tail")
+    roots_list = cur
     for first, count in reversed(rounds):
         wp.launch(bvh_ploc.assign_offsets, count, inputs=[first, n, node_child, node_count],
                   outputs=[node_offset, node_depth, max_depth], device=device)  # fmt: skip
