@@ -150,15 +150,26 @@ def trace_luxwarp(accel, rays, device):
     return out
 
 
-def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, trace_repeats):
-    obj = build()  # warm-up: compiles the modules
+def run_builder(name, build, sah_of, tracer, rays, device, build_repeats):
+    """Build (best of repeats, after a warm-up build that compiles) and prepare the trace launches."""
+    obj = build()
     build_s = best_time(lambda: build(), device, build_repeats)
     traced = tracer(obj, rays, device)
+    for fn, _, _ in traced.values():
+        fn()  # compile / warm up
     row = {"builder": name, "device": str(device), "build_ms": build_s * 1e3, "sah_cost": sah_of(obj)}
-    for kind, (fn, res, n) in traced.items():
-        fn()
-        row[f"{kind}_mrays_s"] = n / best_time(fn, device, trace_repeats) / 1e6
-    return row, {k: v[1].numpy() for k, v in traced.items()}
+    return row, traced, obj
+
+
+def time_traces(entries, device, repeats):
+    """Best-of-repeats Mrays/s, interleaving the builders so that a noisy machine treats them alike."""
+    best, n_rays = {}, {}
+    for _ in range(repeats):
+        for name, traced in entries:
+            for kind, (fn, _, n) in traced.items():
+                best[(name, kind)] = min(best.get((name, kind), float("inf")), best_time(fn, device, 1))
+                n_rays[(name, kind)] = n
+    return {key: n_rays[key] / t / 1e6 for key, t in best.items()}
 
 
 def agreement(lux, ref):
@@ -186,26 +197,28 @@ def bench_size(n_tris, device, args):
     indices = wp.array(tris.reshape(-1), dtype=wp.int32, device=device)
     build_rep = args.repeats if len(tris) <= 2_000_000 or cuda else 1
     trace_rep = args.repeats
-    rows = []
-    lux_row, lux_res = run_builder(
-        "luxwarp", lambda: build_accel_from_device(device, points, indices), lambda a: a.sah_cost(0),
-        trace_luxwarp, rays, device, build_rep, trace_rep)  # fmt: skip
-    rows.append(lux_row)
+    builders = [("luxwarp", lambda: build_accel_from_device(device, points, indices), lambda a: a.sah_cost(0), trace_luxwarp)]
     for v in args.variants:  # extra luxwarp rows with other leaf parameters, "max_leaf:c_isect"
         ml, ci = v.split(":")
-        row, _ = run_builder(
-            f"luxwarp[{v}]", lambda ml=int(ml), ci=float(ci): build_accel_from_device(device, points, indices, max_leaf=ml, c_isect=ci),
-            lambda a: a.sah_cost(0), trace_luxwarp, rays, device, build_rep, trace_rep)  # fmt: skip
+        builders.append((f"luxwarp[{v}]", lambda ml=int(ml), ci=float(ci): build_accel_from_device(
+            device, points, indices, max_leaf=ml, c_isect=ci), lambda a: a.sah_cost(0), trace_luxwarp))  # fmt: skip
+    for ctor in ([] if args.only_luxwarp else ["sah", "lbvh"] if cuda else ["sah"]):
+        builders.append((f"wp.Mesh/{ctor}", lambda ctor=ctor: wp.Mesh(points, indices, bvh_constructor=ctor),
+                         wp_mesh_sah, trace_wp_mesh))  # fmt: skip
+    rows, entries, keep = [], [], []
+    for name, build, sah_of, tracer in builders:
+        rep = 1 if (name == "wp.Mesh/sah" and len(tris) > 1_000_000) else build_rep
+        row, traced, obj = run_builder(name, build, sah_of, tracer, rays, device, rep)
         rows.append(row)
-    ctors = ["sah", "lbvh"] if cuda else ["sah"]
-    for ctor in ctors:
-        rep = 1 if (ctor == "sah" and len(tris) > 1_000_000) else build_rep
-        row, res = run_builder(
-            f"wp.Mesh/{ctor}", lambda ctor=ctor: wp.Mesh(points, indices, bvh_constructor=ctor), wp_mesh_sah,
-            trace_wp_mesh, rays, device, rep, trace_rep)  # fmt: skip
-        rows.append(row)
-        if ctor == "sah":
-            lux_row["agree"] = agreement(lux_res, res)
+        entries.append((name, traced))
+        keep.append(obj)  # keep the structures alive while their launches are timed
+    rates = time_traces(entries, device, trace_rep)
+    for row in rows:
+        for kind in ("primary", "incoherent", "shadow"):
+            row[f"{kind}_mrays_s"] = rates[(row["builder"], kind)]
+    results = {name: {k: v[1].numpy() for k, v in traced.items()} for name, traced in entries}
+    if "wp.Mesh/sah" in results:
+        rows[0]["agree"] = agreement(results["luxwarp"], results["wp.Mesh/sah"])
     for r in rows:
         r["triangles"] = int(len(tris))
     return rows
@@ -219,6 +232,7 @@ def main():
     ap.add_argument("--primary-side", type=int, default=0, help="primary rays = side x side (default 1024 cuda, 96 cpu)")
     ap.add_argument("--random-rays", type=int, default=0, help="incoherent / shadow rays (default side^2)")
     ap.add_argument("--variants", nargs="*", default=[], help="extra luxwarp builds, each max_leaf:c_isect")
+    ap.add_argument("--only-luxwarp", action="store_true", help="skip the wp.Mesh builders")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     wp.config.quiet = True
