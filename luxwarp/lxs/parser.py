@@ -99,7 +99,8 @@ class Lexer:
             return
         # LuxRender opens includes relative to the CWD, which luxconsole sets to the
         # main scene's folder: nested includes resolve against that folder too.
-        path = name if os.path.isabs(name) else os.path.join(self.base_dir, name)
+        fs_name = os.fsdecode(name_tok.raw)  # the file system gets the exact bytes (not latin-1 text)
+        path = fs_name if os.path.isabs(fs_name) else os.path.join(self.base_dir, fs_name)
         key = os.path.realpath(path)
         chain = [entry[1] for entry in self.stack]
         if key in chain:
@@ -110,7 +111,7 @@ class Lexer:
             data = read_source(path)
         except OSError as exc:
             if "\\" in name and not os.path.isabs(name):  # a Windows export: try "/" separators
-                alt = os.path.join(self.base_dir, name.replace("\\", "/"))
+                alt = os.path.join(self.base_dir, fs_name.replace("\\", "/"))
                 if os.path.isfile(alt):
                     return self._open(alt, name, name_tok)
             self._missing(name, path, name_tok, exc)

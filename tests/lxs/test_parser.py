@@ -1,6 +1,8 @@
 """The parser against a recording builder: statement arguments, parameter-list
 rules of LuxRender 0.8 (core.md 1.5), Include splicing, exact syntax errors."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -150,6 +152,13 @@ def test_nested_includes_resolve_against_the_main_folder(tmp_path):
     assert calls[0][1].path == str(proj / "sub" / "deeper" / "b.lxs")
     # errors in an included file name that file, as the user would open it
     assert messages(d) == [f'{tmp_path / "c.lxs"}:2:3: error: unknown statement "Foo"']
+
+
+def test_include_name_in_a_legacy_encoding_opens_the_file_of_those_bytes(tmp_path):
+    # a cp1252 export: the name's bytes are not UTF-8; the file of exactly those bytes is opened
+    (tmp_path / os.fsdecode(b"f\xfcr.lxs")).write_text("Translate 1 2 3")
+    calls, d = parse(b'Include "f\xfcr.lxs"', base_dir=str(tmp_path))
+    assert not d.items and [c[0] for c in calls] == ["Translate"]
 
 
 def test_missing_include_is_an_error_naming_the_file(tmp_path):
