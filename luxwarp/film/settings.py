@@ -73,6 +73,19 @@ def _raw(entity, name, types):
     return None
 
 
+def _reported(entity, values, diagnostics) -> frozenset:
+    """String parameters whose value already has a warning at the parameter's own place
+    (the registry's "is not one of" check when the scene was loaded)."""
+    if entity is None or diagnostics is None:
+        return frozenset()
+    names = set()
+    for name, value in values.items():
+        p = entity.params.get(name, "string") if isinstance(value, str) else None
+        if p is not None and any(d.loc == p.loc and f'"{value}"' in d.message for d in diagnostics.items):
+            names.add(name)
+    return frozenset(names)
+
+
 def param(entity, name, default=None):
     """One film/filter parameter: the file value, else the 0.8 default."""
     types, fallback = _DEFAULTS.get(name, ((), None))
@@ -136,6 +149,9 @@ class FilmSettings:
 
     values: dict = field(default_factory=dict)
     filter: FilterSettings = field(default_factory=FilterSettings)
+    # names whose (string) value the loader's registry check already warned about: the
+    # film falls back the same way without saying it again
+    reported: frozenset = frozenset()
 
     def __getattr__(self, name):
         values = self.__dict__.get("values", {})
@@ -156,7 +172,8 @@ class FilmSettings:
                 values["write_tga_zbuf_normalizationtype"] = alt
         if values["flmwriteinterval"] is None:
             values["flmwriteinterval"] = values["writeinterval"]
-        s = cls(values=values, filter=FilterSettings.from_entity(filter_entity, diagnostics))
+        s = cls(values=values, filter=FilterSettings.from_entity(filter_entity, diagnostics),
+                reported=_reported(film_entity, values, diagnostics))
         s._check(getattr(film_entity, "loc", None), diagnostics)
         return s
 
@@ -164,10 +181,12 @@ class FilmSettings:
         v = self.values
         warn = (lambda m: diagnostics.warning(loc, m)) if diagnostics is not None else (lambda m: None)
         if v["tonemapkernel"] not in TONEMAPPERS:
-            warn(f'unknown tonemapkernel "{v["tonemapkernel"]}": using "reinhard"')
+            if "tonemapkernel" not in self.reported:
+                warn(f'unknown tonemapkernel "{v["tonemapkernel"]}": using "reinhard"')
             v["tonemapkernel"] = "reinhard"
         if v["ldr_clamp_method"] not in CLAMP_METHODS:
-            warn(f'unknown ldr_clamp_method "{v["ldr_clamp_method"]}": using "lum"')
+            if "ldr_clamp_method" not in self.reported:
+                warn(f'unknown ldr_clamp_method "{v["ldr_clamp_method"]}": using "lum"')
             v["ldr_clamp_method"] = "lum"
         crop = tuple(float(c) for c in (v["cropwindow"] if isinstance(v["cropwindow"], tuple)
                                         else (0.0, 1.0, 0.0, 1.0)))

@@ -18,7 +18,8 @@ def _channels(film, fmt):
     ch = getattr(s, f"write_{fmt}_channels")
     allowed = ("Y", "RGB", "RGBA") if fmt == "tga" else outputs.CHANNELS
     if ch not in allowed:
-        film._warn(f'write_{fmt}_channels "{ch}" is not one of {", ".join(allowed)}: using "RGB"')
+        if f"write_{fmt}_channels" not in s.reported:  # else the registry has said so
+            film._warn(f'write_{fmt}_channels "{ch}" is not one of {", ".join(allowed)}: using "RGB"')
         ch = "RGB"
     if s.premultiplyalpha and not ch.endswith("A"):
         ch = {"Y": "YA", "RGB": "RGBA"}[ch] if fmt != "tga" else "RGBA"
@@ -34,7 +35,8 @@ def _exr(film, rgb, alpha, premultiply):
     z = None
     if s.write_exr_ZBuf:
         z = outputs.normalise_zbuf(film.depth(), s.write_exr_zbuf_normalizationtype, *film.camera_clip)
-    if s.write_exr_compressiontype not in outputs.EXR_COMPRESSION:
+    if (s.write_exr_compressiontype not in outputs.EXR_COMPRESSION
+            and "write_exr_compressiontype" not in s.reported):
         film._warn(f'write_exr_compressiontype "{s.write_exr_compressiontype}" unknown: using PIZ')
     x0, x1, y0, y1 = film.crop
     path = film.output_base + ".exr"

@@ -69,3 +69,23 @@ def test_white_sanity_values():
     cs = ColourSpace((0.63, 0.34), (0.31, 0.595), (0.155, 0.07), (0.314275, 0.329411))
     # fact sheet §7.4: an RGB(1,1,1) light seen directly, XYZ (0.9517, 1.0000, 1.0857)
     np.testing.assert_allclose(cs.to_rgb([0.9517, 1.0, 1.0857]), [0.990, 1.003, 1.004], atol=1.5e-3)
+
+
+def test_bad_choices_are_reported_once(tmp_path):
+    # the registry warns about string values outside their choices; the film, which
+    # falls back the same way, must not say it a second time
+    from luxwarp.lxs.errors import Diagnostics
+    from luxwarp.scene.loader import load_string
+
+    text = ('Film "fleximage" "integer xresolution" [4] "integer yresolution" [3]\n'
+            '  "string tonemapkernel" ["filmic"] "string ldr_clamp_method" ["soft"]\n'
+            '  "string write_png_channels" ["XYZ"] "bool write_tga" ["true"] "string write_tga_channels" ["YA"]\n'
+            '  "bool write_exr" ["true"] "string write_exr_compressiontype" ["B44"]\n'
+            'WorldBegin\nWorldEnd\n')
+    diags = Diagnostics()
+    desc = load_string(text, path=str(tmp_path / "scene.lxs"), diagnostics=diags)
+    film = Film.from_description(desc, diagnostics=diags)
+    film.write_outputs()
+    assert (film.settings.tonemapkernel, film.settings.ldr_clamp_method) == ("reinhard", "lum")
+    for word in ("filmic", "soft", '"XYZ"', "write_tga_channels", "B44"):
+        assert sum(word in d.message for d in diags.warnings) == 1, [str(d) for d in diags.warnings]
