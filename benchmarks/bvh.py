@@ -2,7 +2,8 @@
 mesh (+ a large ground quad). Per builder: build time (device arrays in, synchronised, best of repeats,
 compile excluded), SAH cost, and Mrays/s for primary (pinhole camera), incoherent (random directions from
 surface points) and shadow rays (surface points to a point light); luxwarp's hits are checked against
-wp.Mesh's while timing.  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
+wp.Mesh's while timing. "luxwarp" traces with trace_closest / trace_shadow (quadric support compiled in),
+"luxwarp/tri" with their triangle-only variants (what a renderer uses for a scene without quadrics).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
 """
 
 import argparse
@@ -100,7 +101,8 @@ def wp_mesh_sah(mesh):
     lo = wp.array(ptr=lowers_p, dtype=wp.vec4ui, shape=(max_nodes,), device=mesh.device).numpy()
     hi = wp.array(ptr=uppers_p, dtype=wp.vec4ui, shape=(max_nodes,), device=mesh.device).numpy()
     root = int(wp.array(ptr=root_p, dtype=wp.int32, shape=(1,), device=mesh.device).numpy()[0])
-    blo, bhi = lo[:, :3].view(np.float32).astype(np.float64), hi[:, :3].view(np.float32).astype(np.float64)
+    with np.errstate(invalid="ignore"):  # unused node slots hold garbage
+        blo, bhi = lo[:, :3].view(np.float32).astype(np.float64), hi[:, :3].view(np.float32).astype(np.float64)
     e = np.maximum(bhi - blo, 0.0)
     area = 2.0 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
     leaf = (lo[:, 3] >> 31) == 1
@@ -129,9 +131,13 @@ def trace_wp_mesh(mesh, rays, device):
     return out
 
 
-def trace_luxwarp(accel, rays, device):
-    from luxwarp.kernels.bvh_intersect import intersect_closest, intersect_shadow
+def trace_luxwarp(accel, rays, device, triangles_only=False):
+    from luxwarp.kernels import bvh_intersect
     from luxwarp.kernels.bvh_traverse import Hit
+
+    suffix = "_triangles" if triangles_only else ""
+    intersect_closest = getattr(bvh_intersect, "intersect_closest" + suffix)
+    intersect_shadow = getattr(bvh_intersect, "intersect_shadow" + suffix)
 
     s = accel.device_struct()
     out = {}
@@ -197,7 +203,10 @@ def bench_size(n_tris, device, args):
     indices = wp.array(tris.reshape(-1), dtype=wp.int32, device=device)
     build_rep = args.repeats if len(tris) <= 2_000_000 or cuda else 1
     trace_rep = args.repeats
-    builders = [("luxwarp", lambda: build_accel_from_device(device, points, indices), lambda a: a.sah_cost(0), trace_luxwarp)]
+    lux = lambda: build_accel_from_device(device, points, indices)  # noqa: E731
+    builders = [("luxwarp", lux, lambda a: a.sah_cost(0), trace_luxwarp),
+                ("luxwarp/tri", lux, lambda a: a.sah_cost(0),
+                 lambda a, r, dev: trace_luxwarp(a, r, dev, triangles_only=True))]  # fmt: skip
     for v in args.variants:  # extra luxwarp rows with other leaf parameters, "max_leaf:c_isect"
         ml, ci = v.split(":")
         builders.append((f"luxwarp[{v}]", lambda ml=int(ml), ci=float(ci): build_accel_from_device(

@@ -122,9 +122,12 @@ def make_hit(accel: Accel, t: float, slot: int, inst: int, u: float, v: float) -
 
 
 @wp.func
-def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int) -> Hit:
+def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int,
+             quadrics: int) -> Hit:  # fmt: skip
     """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
-    the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops."""
+    the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops.
+    any_hit and quadrics are constants at every call site (the compiler drops the unused code; quadrics = 0
+    skips quadric instances, which frees the registers the quadric code needs)."""
     best_t = tmax
     best_slot = int(0)
     best_inst = int(-1)
@@ -167,6 +170,8 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                 idir = wp.transform_vector(xf, d)
                 geom = accel.inst_geom[inst]
                 if accel.inst_kind[inst] == KIND_QUADRIC:
+                    if quadrics == 0:
+                        continue
                     r = intersect_quadric(accel.quad_kind[geom], accel.quad_params, geom, io, idir, tmin, best_t)
                     if r[0] >= 0.0 and r[0] < best_t:
                         best_t = r[0]
@@ -230,10 +235,23 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
 @wp.func
 def trace_closest(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
     """Closest hit with t in (tmin, tmax); Hit.hit == 0 (t = -1) on a miss."""
-    return traverse(accel, o, d, tmin, tmax, time, 0)
+    return traverse(accel, o, d, tmin, tmax, time, 0, 1)
 
 
 @wp.func
 def trace_shadow(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
     """1 if anything is hit with t in (tmin, tmax) (any hit, early exit), else 0."""
-    return traverse(accel, o, d, tmin, tmax, time, 1).hit
+    return traverse(accel, o, d, tmin, tmax, time, 1, 1).hit
+
+
+@wp.func
+def trace_closest_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
+    """trace_closest for scenes without quadric instances (Accel.has_quadrics False): same answers, fewer
+    registers (faster on the GPU). Quadric instances, if any, are ignored."""
+    return traverse(accel, o, d, tmin, tmax, time, 0, 0)
+
+
+@wp.func
+def trace_shadow_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
+    """trace_shadow for scenes without quadric instances (see trace_closest_triangles)."""
+    return traverse(accel, o, d, tmin, tmax, time, 1, 0).hit

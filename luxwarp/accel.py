@@ -154,17 +154,24 @@ def _default_quadric_bounds(kind, params):
 class Accel:
     """Built acceleration structure: device arrays (kept alive here), the device struct and statistics."""
 
-    def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances):
+    def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances, n_quadric_instances=0):
         self.device = device
         self._struct = struct
         self.blas_tree = blas_tree
         self.tlas_tree = tlas_tree
         self.n_meshes = n_meshes
         self.n_instances = n_instances
+        self.n_quadric_instances = n_quadric_instances
         self._stats = None
 
     def device_struct(self):
         return self._struct
+
+    @property
+    def has_quadrics(self):
+        """True if any instance is a quadric: then trace_closest / trace_shadow are needed; otherwise the
+        cheaper trace_closest_triangles / trace_shadow_triangles give the same answers."""
+        return bool(self.n_quadric_instances)
 
     def stats(self):
         """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""
@@ -346,4 +353,4 @@ def _finish(device, blas, meshes, quadrics, instances):
     s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
     s.quad_params = wp.array(params, dtype=float, device=device)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
-    return Accel(device, s, tree, tlas, len(meshes), n_i)
+    return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances))

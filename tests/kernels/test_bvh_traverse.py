@@ -161,3 +161,25 @@ def test_cpu_and_cuda_agree():
     b = trace(soup_accel(tris, "cuda:0"), o, d, "cuda:0")
     assert np.array_equal(a["hit"], b["hit"]) and np.array_equal(a["prim"], b["prim"])
     np.testing.assert_allclose(a["t"], b["t"], rtol=1e-6)
+
+
+def test_triangle_only_variants_agree(device):
+    from luxwarp.kernels.bvh_intersect import intersect_closest_triangles, intersect_shadow_triangles
+
+    tris = random_soup(500, 10)
+    o, d = random_rays(800, 11)
+    accel = soup_accel(tris, device)
+    assert not accel.has_quadrics
+    n = len(o)
+    args = [accel.device_struct(), wp.array(o, dtype=wp.vec3, device=device), wp.array(d, dtype=wp.vec3, device=device),
+            wp.zeros(n, dtype=float, device=device), wp.full(n, 2.0, dtype=float, device=device),
+            wp.zeros(n, dtype=float, device=device)]  # fmt: skip
+    hits = wp.zeros(n, dtype=Hit, device=device)
+    occ = wp.zeros(n, dtype=wp.int32, device=device)
+    wp.launch(intersect_closest_triangles, n, inputs=args, outputs=[hits], device=device)
+    wp.launch(intersect_shadow_triangles, n, inputs=args, outputs=[occ], device=device)
+    ref = trace(accel, o, d, device, tmax=2.0)
+    h = hits.numpy()
+    assert np.array_equal(h["hit"], ref["hit"]) and np.array_equal(h["prim"], ref["prim"])
+    assert np.array_equal(h["t"], ref["t"])
+    assert np.array_equal(occ.numpy(), ref["hit"])
