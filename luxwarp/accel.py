@@ -315,7 +315,7 @@ def _finish(device, blas, meshes, quadrics, instances):
     import warp as wp
 
     from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
-    from luxwarp.kernels.bvh_tree import build_tree
+    from luxwarp.kernels.bvh_tree import Tree, build_tree
 
     tree, tri_verts, tri_prim = blas
     if instances is None:
@@ -329,18 +329,28 @@ def _finish(device, blas, meshes, quadrics, instances):
             quad_lo[q], quad_hi[q] = np.asarray(quadrics.bounds[q][0]), np.asarray(quadrics.bounds[q][1])
         else:
             quad_lo[q], quad_hi[q] = _default_quadric_bounds(kinds[q], params[q])
-    blas_lo = tree.seg_lower.numpy().astype(np.float64)
-    blas_hi = tree.seg_upper.numpy().astype(np.float64)
-    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
     n_i = len(instances)
-    tlas = build_tree(wp.array(lows.astype(np.float32), dtype=wp.vec3, device=device),
-                      wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
-                      wp.zeros(n_i, dtype=wp.int32, device=device), 1, device, max_leaf=1)  # fmt: skip
+    single = n_i == 1 and instances[0].world_from_instance_end is None
+    if single:  # one static instance: its boxes are never tested, so no read-back of the mesh boxes
+        blas_lo = blas_hi = np.zeros((max(len(meshes), 1), 3))
+    else:
+        blas_lo = tree.seg_lower.numpy().astype(np.float64)
+        blas_hi = tree.seg_upper.numpy().astype(np.float64)
+    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
+    if single:  # the instance tree is one leaf holding slot 0
+        tlas = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device),
+                    wp.full(1, -(0 * 16 + 1) - 1, dtype=wp.int32, device=device), None, None, 1, 0)  # fmt: skip
+        tlas_root = -(0 * 16 + 1) - 1
+    else:
+        tlas = build_tree(wp.array(lows.astype(np.float32), dtype=wp.vec3, device=device),
+                          wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
+                          wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1)  # fmt: skip
+        tlas_root = int(tlas.roots.numpy()[0])
     s = AccelStruct()
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
     s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
-    s.tlas_root = int(tlas.roots.numpy()[0])
+    s.tlas_root = tlas_root
     s.inst_kind = wp.array(np.array([i.kind for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
     s.inst_geom = wp.array(np.array([i.geom for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
     s.inst_from_world = wp.array(inv.astype(np.float32), dtype=wp.mat44, device=device)
