@@ -12,11 +12,18 @@ from ..camera import CameraParams, CameraRay, generate_camera_ray
 from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
-from ..samplers.sampler import SamplerParams, sampler_get
+from ..samplers.sampler import SamplerParams, sampler_get_keyed, sampler_key
 from ..scene_data import SceneShading, SurfacePoint, surface_at
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
 
 wp.set_module_options({"enable_backward": False})
+
+# cpu codegen of the integrator kernels: LLVM inlines the whole sample (traversal, shading,
+# light sampling, film deposit) into the kernel only above Warp's default inline threshold
+# (9000). A call left out of line takes every scene struct by value (KBs of copies per
+# vertex) and blocks register allocation across it: 1.6x faster per sample when inlined.
+INTEGRATOR_CPU_FLAGS = ("-march=native -mllvm=-inline-threshold=40000 "
+                        "-mllvm=-inline-cold-callsite-threshold=20000 -mllvm=-slp-recursion-max-depth=4")
 
 MAX_GROUPS = wp.constant(8)
 GroupAcc = wp.types.matrix(shape=(8, 4), dtype=float)  # radiance per light group x wavelength
@@ -45,6 +52,9 @@ class IntegratorParams:
     width: int
     sample_start: int  # sample index of this launch's first sample of every pixel
     spp: int  # samples per pixel in this launch
+    count: int  # samples in this launch (pixels x spp)
+    per_thread: int  # samples each kernel thread renders in turn (cpu: amortises the per-thread
+    # copy of the kernel arguments; 1 on cuda)
 
 
 @wp.struct
@@ -55,22 +65,25 @@ class EyeSample:
     lam: wp.vec4
     pixel: int  # extent index (the sampler's pixel id)
     index: int  # sample index
+    key: wp.uint32  # sampler_key(pixel, index): one hash per sampler value after it
 
 
 @wp.func
 def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=int),
                ip: IntegratorParams, tid: int) -> EyeSample:
+    """Sample `tid` of the launch (pixel-major: the spp samples of a pixel in a row)."""
     es = EyeSample()
     es.pixel = order[tid / ip.spp]
     es.index = ip.sample_start + tid % ip.spp
+    es.key = sampler_key(sampler, es.pixel, es.index)
     px = es.pixel % ip.width
     py = es.pixel / ip.width
-    es.x = float(ip.x0 + px) + sampler_get(sampler, es.pixel, es.index, 0)
-    es.y = float(ip.y0 + py) + sampler_get(sampler, es.pixel, es.index, 1)
-    es.ray = generate_camera_ray(cam, es.x, es.y, sampler_get(sampler, es.pixel, es.index, 2),
-                                 sampler_get(sampler, es.pixel, es.index, 3),
-                                 sampler_get(sampler, es.pixel, es.index, 4))
-    es.lam = sample_wavelengths(sampler_get(sampler, es.pixel, es.index, 5))
+    es.x = float(ip.x0 + px) + sampler_get_keyed(sampler, es.key, es.index, 0)
+    es.y = float(ip.y0 + py) + sampler_get_keyed(sampler, es.key, es.index, 1)
+    es.ray = generate_camera_ray(cam, es.x, es.y, sampler_get_keyed(sampler, es.key, es.index, 2),
+                                 sampler_get_keyed(sampler, es.key, es.index, 3),
+                                 sampler_get_keyed(sampler, es.key, es.index, 4))
+    es.lam = sample_wavelengths(sampler_get_keyed(sampler, es.key, es.index, 5))
     return es
 
 
@@ -145,13 +158,13 @@ def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, 
 
 @wp.func
 def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                        spectra: SpectrumTables, sampler: SamplerParams, pixel: int, index: int,
+                        spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
                         dim: int, l: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3,
                         lam: wp.vec4, time: float) -> wp.vec4:
     """Le f |cos| / pdf of one shadow ray towards light l (unweighted by the strategy)."""
-    ls = sample_light(lights, sc, spectra, l, sp.p, lam, sampler_get(sampler, pixel, index, dim + 1),
-                      sampler_get(sampler, pixel, index, dim + 2),
-                      sampler_get(sampler, pixel, index, dim + 3))
+    ls = sample_light(lights, sc, spectra, l, sp.p, lam, sampler_get_keyed(sampler, key, index, dim + 1),
+                      sampler_get_keyed(sampler, key, index, dim + 2),
+                      sampler_get_keyed(sampler, key, index, dim + 3))
     if ls.valid == 0:
         return wp.vec4(0.0)
     f = bsdf_eval(mats, m, kd, sp.ns, sp.ng, wo, ls.wi)
@@ -166,32 +179,31 @@ def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lig
 
 @wp.func
 def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                    spectra: SpectrumTables, sampler: SamplerParams, pixel: int, index: int,
+                    spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
                     dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
                     time: float, beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
     """Light strategy 'all' (every light, shadowraycount rays each, x 1/n) or
     'one' (each ray picks a light uniformly, x nLights/n), 0.8's EstimateDirect
-    without MIS (matte is purely diffuse)."""
+    without MIS (matte is purely diffuse). Shadow ray k uses dimensions
+    dim + SHADOW_DIMS k ('all': k = light x n + ray). One loop, one call of
+    shadow_contribution: the compiler inlines it (no copies of the big structs)."""
     n = lights.shadow_rays
     if lights.count == 0:
         return acc
+    rays = n
+    w = float(lights.count) / float(n)
     if lights.strategy == STRATEGY_ALL:
+        rays = lights.count * n
         w = 1.0 / float(n)
-        for l in range(lights.count):
-            for r in range(n):
-                d0 = dim + SHADOW_DIMS * (l * n + r)
-                c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, pixel, index, d0,
-                                        l, sp, m, kd, wo, lam, time)
-                acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
-    else:
-        w = float(lights.count) / float(n)
-        for r in range(n):
-            d0 = dim + SHADOW_DIMS * r
-            u = sampler_get(sampler, pixel, index, d0)
+    for k in range(rays):
+        d0 = dim + SHADOW_DIMS * k
+        l = k / n
+        if lights.strategy != STRATEGY_ALL:
+            u = sampler_get_keyed(sampler, key, index, d0)
             l = wp.min(int(u * float(lights.count)), lights.count - 1)
-            c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, pixel, index, d0,
-                                    l, sp, m, kd, wo, lam, time)
-            acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
+        c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, key, index, d0,
+                                l, sp, m, kd, wo, lam, time)
+        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
     return acc
 
 

@@ -14,10 +14,11 @@ from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
 from ..samplers.sampler import SamplerParams
 from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, GroupAcc, IntegratorParams, add_emission,
-               add_environment, deposit, direct_lighting, eye_sample, hit_surface, offset_origin)
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, GroupAcc, IntegratorParams,
+               add_emission, add_environment, deposit, direct_lighting, eye_sample, hit_surface,
+               offset_origin)
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
 
 
 @wp.struct
@@ -35,7 +36,7 @@ class DirectState:
 
 @wp.func
 def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                  spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
+                  spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, key: wp.uint32,
                   index: int, lam: wp.vec4, time: float, st: DirectState) -> DirectState:
     h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, time)
     one = wp.vec4(1.0)
@@ -54,7 +55,7 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
     if mats.kind[m] != MATERIAL_NULL:
         kd = material_albedo(mats, spectra, m, lam)
         dim = FIRST_FREE_DIM + st.depth * ip.dims_per_bounce + BOUNCE_DIMS
-        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, pixel, index, dim, sp,
+        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, key, index, dim, sp,
                                  m, kd, wo, lam, time, one, st.acc)
         st.done = 1  # matte has no specular lobe to follow
         return st
@@ -72,18 +73,19 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
 def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                   spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
                   film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-    tid = wp.tid()
-    es = eye_sample(cam, sampler, order, ip, tid)
-    st = DirectState()
-    st.o = es.ray.o
-    st.d = es.ray.d
-    st.tmin = es.ray.tmin
-    st.tmax = es.ray.tmax
-    st.alpha = 1.0
-    st.done = 1 - es.ray.valid
-    while st.done == 0:
-        st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.pixel, es.index,
-                           es.lam, es.ray.time, st)
-    if es.ray.valid == 0:
-        st.alpha = 0.0
-    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)
+    first = wp.tid() * ip.per_thread  # samples first .. first + per_thread - 1, in turn
+    for s in range(first, wp.min(first + ip.per_thread, ip.count)):
+        es = eye_sample(cam, sampler, order, ip, s)
+        st = DirectState()
+        st.o = es.ray.o
+        st.d = es.ray.d
+        st.tmin = es.ray.tmin
+        st.tmax = es.ray.tmax
+        st.alpha = 1.0
+        st.done = 1 - es.ray.valid
+        while st.done == 0:
+            st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.key, es.index,
+                               es.lam, es.ray.time, st)
+        if es.ray.valid == 0:
+            st.alpha = 0.0
+        deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)

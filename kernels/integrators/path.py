@@ -13,14 +13,14 @@ from ..film import FilmDevice
 from ..lights import LightTable
 from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_sample,
                          material_albedo)
-from ..samplers.sampler import SamplerParams, sampler_get
+from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, RR_EFFICIENCY, RR_PROBABILITY, GroupAcc,
-               IntegratorParams, add_emission, add_environment, deposit, direct_lighting,
-               eye_sample, hit_surface, offset_origin)
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, RR_EFFICIENCY,
+               RR_PROBABILITY, GroupAcc, IntegratorParams, add_emission, add_environment, deposit,
+               direct_lighting, eye_sample, hit_surface, offset_origin)
 
-wp.set_module_options({"enable_backward": False})
+wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
 
 
 @wp.struct
@@ -55,17 +55,17 @@ def russian_roulette(ip: IntegratorParams, st: PathState, weight: wp.vec4, u: fl
 
 
 @wp.func
-def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
+def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorParams, key: wp.uint32,
                  index: int, dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, st: PathState) -> PathState:
     """Sample the BSDF, apply RR, move the ray to the new direction."""
     wo = -st.d
-    bs = bsdf_sample(mats, m, kd, sp.ns, sp.ng, wo, sampler_get(sampler, pixel, index, dim),
-                     sampler_get(sampler, pixel, index, dim + 1))
+    bs = bsdf_sample(mats, m, kd, sp.ns, sp.ng, wo, sampler_get_keyed(sampler, key, index, dim),
+                     sampler_get_keyed(sampler, key, index, dim + 1))
     if bs.kind == SAMPLE_NONE:
         st.done = 1
         return st
     if bs.kind != SAMPLE_PASS:  # pass-through: no vertex, no RR, specular flag kept
-        q = russian_roulette(ip, st, bs.weight, sampler_get(sampler, pixel, index, dim + 2))
+        q = russian_roulette(ip, st, bs.weight, sampler_get_keyed(sampler, key, index, dim + 2))
         if q <= 0.0:
             st.done = 1
             return st
@@ -80,35 +80,14 @@ def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorPara
 
 
 @wp.func
-def path_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, pixel: int,
-                index: int, lam: wp.vec4, time: float, st: PathState) -> PathState:
-    """One intersection: escape / emission / depth test / direct light / scatter."""
-    h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, time)
-    if h.hit == 0 or h.t > st.tmax:
-        if st.specular != 0 and (ip.include_env != 0 or st.vertices > 0):
-            st.acc = add_environment(lights, spectra, st.d, lam, st.beta, st.acc)
-        if st.length == 0:
-            st.alpha = 0.0
-        st.done = 1
-        return st
+def path_escape(lights: LightTable, spectra: SpectrumTables, ip: IntegratorParams, lam: wp.vec4,
+                st: PathState) -> PathState:
+    """The ray left the scene: environment emission on camera / specular paths."""
+    if st.specular != 0 and (ip.include_env != 0 or st.vertices > 0):
+        st.acc = add_environment(lights, spectra, st.d, lam, st.beta, st.acc)
     if st.length == 0:
-        st.z = h.t
-    sp = hit_surface(accel, sc, h, st.o, st.d, time)
-    wo = -st.d
-    if st.specular != 0:
-        st.acc = add_emission(lights, spectra, sp, wo, lam, st.beta, st.acc)
-    if st.length == ip.max_depth:
-        st.done = 1
-        return st
-    m = sp.material
-    kd = material_albedo(mats, spectra, m, lam)
-    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
-    if mats.kind[m] != MATERIAL_NULL:
-        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, pixel, index,
-                                 dim + BOUNCE_DIMS, sp, m, kd, wo, lam, time, st.beta, st.acc)
-    st = path_scatter(mats, sampler, ip, pixel, index, dim, sp, m, kd, st)
-    st.length = st.length + 1
+        st.alpha = 0.0
+    st.done = 1
     return st
 
 
@@ -116,20 +95,45 @@ def path_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: Lig
 def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                 spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
                 film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-    tid = wp.tid()
-    es = eye_sample(cam, sampler, order, ip, tid)
-    st = PathState()
-    st.o = es.ray.o
-    st.d = es.ray.d
-    st.tmin = es.ray.tmin
-    st.tmax = es.ray.tmax
-    st.beta = wp.vec4(es.ray.weight)
-    st.specular = 1
-    st.alpha = 1.0
-    st.done = 1 - es.ray.valid
-    while st.done == 0:
-        st = path_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.pixel, es.index, es.lam,
-                         es.ray.time, st)
-    if es.ray.valid == 0:
-        st.alpha = 0.0
-    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)
+    """Samples tid * per_thread ... of the launch, one after the other. The vertex loop
+    is written out here, not in a @wp.func: a call that is not inlined copies every
+    scene struct (kilobytes) per vertex on cpu."""
+    first = wp.tid() * ip.per_thread
+    for s in range(first, wp.min(first + ip.per_thread, ip.count)):
+        es = eye_sample(cam, sampler, order, ip, s)
+        st = PathState()
+        st.o = es.ray.o
+        st.d = es.ray.d
+        st.tmin = es.ray.tmin
+        st.tmax = es.ray.tmax
+        st.beta = wp.vec4(es.ray.weight)
+        st.specular = 1
+        st.alpha = 1.0
+        st.done = 1 - es.ray.valid
+        while st.done == 0:
+            # one intersection: escape / emission / depth test / direct light / scatter
+            h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time)
+            if h.hit == 0 or h.t > st.tmax:
+                st = path_escape(lights, spectra, ip, es.lam, st)
+            else:
+                if st.length == 0:
+                    st.z = h.t
+                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
+                wo = -st.d
+                if st.specular != 0:
+                    st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc)
+                if st.length == ip.max_depth:
+                    st.done = 1
+                else:
+                    m = sp.material
+                    kd = material_albedo(mats, spectra, m, es.lam)
+                    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
+                    if mats.kind[m] != MATERIAL_NULL:
+                        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
+                                                 es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
+                                                 es.ray.time, st.beta, st.acc)
+                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
+                    st.length = st.length + 1
+        if es.ray.valid == 0:
+            st.alpha = 0.0
+        deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)

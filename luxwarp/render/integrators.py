@@ -90,8 +90,16 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
         s.shadowraycount = max(1, int(param(ent, "shadowraycount", 1)))
 
 
-def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int):
-    """The IntegratorParams struct for one launch (extent = film.sample_extent)."""
+# cpu: samples per kernel thread. A cpu launch runs its threads one after the other, each
+# first copying the kernel's arguments (several KB of structs); a few samples per thread
+# amortise that. GPUs want one sample per thread.
+CPU_SAMPLES_PER_THREAD = 16
+
+
+def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int,
+                      count: int = 0, per_thread: int = 1):
+    """The IntegratorParams struct for one launch (extent = film.sample_extent) of `count`
+    samples, `per_thread` of them per kernel thread."""
     from luxwarp.kernels.integrators import BOUNCE_DIMS, MAX_GROUPS, SHADOW_DIMS, IntegratorParams
 
     x0, x1, y0, _ = (int(v) for v in extent)
@@ -105,6 +113,8 @@ def integrator_params(settings: IntegratorSettings, shading, extent, sample_star
     ip.x0, ip.y0, ip.width = x0, y0, x1 - x0
     ip.sample_start = int(sample_start)
     ip.spp = int(spp)
+    ip.count = int(count)
+    ip.per_thread = max(1, int(per_thread))
     return ip
 
 
@@ -127,9 +137,11 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
         order = wp.array(np.arange((x1 - x0) * (y1 - y0), dtype=np.int32), dtype=int, device=device)
     if int(spp) <= 0 or order.shape[0] == 0:
         return
-    ip = integrator_params(settings, scene, extent, sample_start, spp)
+    count = order.shape[0] * int(spp)
+    per_thread = CPU_SAMPLES_PER_THREAD if wp.get_device(device).is_cpu else 1
+    ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
     kernel = render_direct if settings.type == "directlighting" else render_path
-    wp.launch(kernel, dim=order.shape[0] * int(spp),
+    wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
 
