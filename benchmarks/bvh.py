@@ -156,10 +156,13 @@ def trace_luxwarp(accel, rays, device, triangles_only=False):
     return out
 
 
-def run_builder(name, build, sah_of, tracer, rays, device, build_repeats):
+def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, warm_up=True):
     """Build (best of repeats, after a warm-up build that compiles) and prepare the trace launches."""
-    obj = build()
-    build_s = best_time(lambda: build(), device, build_repeats)
+    holder = []
+    if warm_up:
+        holder.append(build())
+    build_s = best_time(lambda: holder.append(build()), device, build_repeats)
+    obj = holder[-1]
     traced = tracer(obj, rays, device)
     for fn, _, _ in traced.values():
         fn()  # compile / warm up
@@ -216,8 +219,9 @@ def bench_size(n_tris, device, args):
                          wp_mesh_sah, trace_wp_mesh))  # fmt: skip
     rows, entries, keep = [], [], []
     for name, build, sah_of, tracer in builders:
-        rep = 1 if (name == "wp.Mesh/sah" and len(tris) > 1_000_000) else build_rep
-        row, traced, obj = run_builder(name, build, sah_of, tracer, rays, device, rep)
+        slow = name == "wp.Mesh/sah" and len(tris) > 1_000_000  # native host build: seconds, nothing to compile
+        row, traced, obj = run_builder(name, build, sah_of, tracer, rays, device, 1 if slow else build_rep,
+                                       warm_up=not slow)  # fmt: skip
         rows.append(row)
         entries.append((name, traced))
         keep.append(obj)  # keep the structures alive while their launches are timed
