@@ -1,7 +1,7 @@
 """Host API of luxwarp's own two-level BVH: build_accel(device, meshes, quadrics, instances) -> Accel.
-Meshes (object-space triangles) are the bottom level, all built together on the device in one LBVH pass;
-instances (static or moving) of meshes and quadrics are the top level. Accel.device_struct() is the
-kernels.bvh_traverse.Accel struct that trace_closest / trace_shadow take.
+Meshes (object-space triangles) are the bottom level, all built together on the device in one pass
+(Morton sort + PLOC, kernels/bvh_tree.py); instances (static or moving) of meshes and quadrics are the top
+level. Accel.device_struct() is the kernels.bvh_traverse.Accel struct that trace_closest / trace_shadow take.
 """
 
 from dataclasses import dataclass
@@ -55,13 +55,13 @@ def decompose(m):
     a = m[:3, :3].copy()
     cols = [a[:, 0], a[:, 1], a[:, 2]]
     scale = np.zeros(3)
-    scale[0] = np.linalg.norm(cols[0])
+    scale[0] = max(np.linalg.norm(cols[0]), 1e-30)  # a collapsed axis stays tiny, not NaN
     c0 = cols[0] / scale[0]
     c1 = cols[1] - np.dot(c0, cols[1]) * c0
-    scale[1] = np.linalg.norm(c1)
+    scale[1] = max(np.linalg.norm(c1), 1e-30)
     c1 /= scale[1]
     c2 = cols[2] - np.dot(c0, cols[2]) * c0 - np.dot(c1, cols[2]) * c1
-    scale[2] = np.linalg.norm(c2)
+    scale[2] = max(np.linalg.norm(c2), 1e-30)
     c2 /= scale[2]
     r = np.stack([c0, c1, c2], 1)
     if np.linalg.det(r) < 0.0:
