@@ -75,6 +75,27 @@ def test_cmf_from_colour_science():
     assert cmf[600 - 360, 0] == pytest.approx(1.0622)
 
 
+
+def test_cmf_cache_round_trip_and_corrupt_file(tmp_path, monkeypatch):
+    """The cached table (user cache dir) is colour-science's, bit for bit; a damaged
+    cache file is ignored and rewritten."""
+    monkeypatch.setenv("LUXWARP_CACHE_DIR", str(tmp_path))
+    S.cie_cmf_1nm.cache_clear()
+    try:
+        first = S.cie_cmf_1nm()  # computed and stored
+        path = S._cmf_cache_path()
+        assert path.startswith(str(tmp_path))
+        S.cie_cmf_1nm.cache_clear()
+        assert np.array_equal(S.cie_cmf_1nm(), first)  # read back
+        assert np.array_equal(first, S._cmf_from_colour())
+        with open(path, "wb") as fh:
+            fh.write(b"not an npy file")
+        S.cie_cmf_1nm.cache_clear()
+        assert np.array_equal(S.cie_cmf_1nm(), first)
+        assert np.array_equal(np.load(path), first)  # rewritten
+    finally:
+        S.cie_cmf_1nm.cache_clear()
+
 # -- device functions ---------------------------------------------------------------------
 
 def _device_results(device):
