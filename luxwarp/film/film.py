@@ -64,7 +64,7 @@ class Film:
             self._warn(f"outlierrejection_k {settings.outlierrejection_k}: luxwarp uses at most "
                        f"{OUTLIER_MAX_K} neighbours")
         if settings.premultiplyalpha:
-            self._warn("premultiplyalpha forces an alpha channel on the PNG/TGA/EXR outputs")
+            self._warn_forced_alpha()
 
     # -- construction ---------------------------------------------------------------
     @classmethod
@@ -85,6 +85,19 @@ class Film:
         integrator = getattr(desc.surface_integrator, "type", "")
         return cls(settings, base, desc.light_groups, base_dir, clip, diagnostics,
                    use_screen_buffer=(integrator == "bidirectional"), loc=getattr(desc.film, "loc", None))
+
+    def _warn_forced_alpha(self):
+        """0.8 warns, per format, when premultiplyalpha adds an alpha channel the file's
+        channels lack (whether or not that format is written)."""
+        from .writer import forced_alpha
+
+        for fmt, name in (("exr", "OpenEXR"), ("png", "PNG"), ("tga", "TGA")):
+            ch = getattr(self.settings, f"write_{fmt}_channels")
+            if ch not in (("Y", "RGB", "RGBA") if fmt == "tga" else ("Y", "YA", "RGB", "RGBA")):
+                ch = "RGB"  # the writer's fallback for an unknown value
+            if forced_alpha(fmt, ch, True) != ch:
+                self._warn(f"premultiplyalpha is on but write_{fmt}_channels \"{ch}\" has no alpha: "
+                           f"{name} output gets an alpha channel (as 0.8)")
 
     def _warn(self, message):
         if self.diagnostics is not None:

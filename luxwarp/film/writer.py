@@ -21,8 +21,14 @@ def _channels(film, fmt):
         if f"write_{fmt}_channels" not in s.reported:  # else the registry has said so
             film._warn(f'write_{fmt}_channels "{ch}" is not one of {", ".join(allowed)}: using "RGB"')
         ch = "RGB"
-    if s.premultiplyalpha and not ch.endswith("A"):
-        ch = {"Y": "YA", "RGB": "RGBA"}[ch] if fmt != "tga" else "RGBA"
+    return forced_alpha(fmt, ch, s.premultiplyalpha)
+
+
+def forced_alpha(fmt, ch, premultiplyalpha):
+    """premultiplyalpha adds an alpha channel: Y -> YA, RGB -> RGBA; a TGA "Y" stays grey
+    (0.8's TGA writer has no grey + alpha form, and 0.8 forces only RGB there)."""
+    if premultiplyalpha and ch in (("RGB",) if fmt == "tga" else ("Y", "RGB")):
+        return {"Y": "YA", "RGB": "RGBA"}[ch]
     return ch
 
 
@@ -101,4 +107,4 @@ def write_images(film) -> list:
     return written
 
 
-__all__ = ["write_images"]
+__all__ = ["write_images", "forced_alpha"]

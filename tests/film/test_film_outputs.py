@@ -206,4 +206,20 @@ def test_premultiplyalpha_forces_alpha(make_film, tmp_path):
     _fill(film)
     film.write_outputs()
     assert outputs.read_png(str(tmp_path / "luxout.png"))[0].shape == (3, 4, 4)
-    assert any("premultiplyalpha" in d.message for d in diags.warnings)
+    # one warning per format whose channels lack alpha (defaults: RGB everywhere)
+    assert sum("premultiplyalpha" in d.message for d in diags.warnings) == 3
+
+
+def test_premultiplyalpha_keeps_a_grey_tga_grey(make_film, tmp_path):
+    # 0.8 forces RGB -> RGBA for TGA only: a "Y" TGA stays one grey channel; PNG Y -> YA
+    diags = Diagnostics()
+    film = make_film({"xresolution": 4, "yresolution": 3, "premultiplyalpha": True, "write_tga": True,
+                      "write_tga_channels": "Y", "write_png_channels": "Y", "write_exr_channels": "YA"},
+                     diagnostics=diags)
+    _fill(film)
+    film.write_outputs()
+    assert outputs.read_tga(str(tmp_path / "luxout.tga")).shape == (3, 4, 1)
+    assert outputs.read_png(str(tmp_path / "luxout.png"))[0].shape == (3, 4, 2)
+    assert [d.message for d in diags.warnings if "premultiplyalpha" in d.message] == [
+        'premultiplyalpha is on but write_png_channels "Y" has no alpha: PNG output gets an alpha '
+        'channel (as 0.8)']
