@@ -23,6 +23,7 @@ STRING, NUMBER, LBRACKET, RBRACKET, IDENT, ARRAY, EOF = (
     "string", "number", "[", "]", "identifier", "array", "end of file")
 
 MAX_STRING = 1023  # LuxRender 0.8's lexer buffer
+SMALL_SPAN = 160  # bracket contents shorter than this are read number by number (fast_numbers)
 MAX_ILLEGAL_REPORTS = 20  # per file; binary garbage would otherwise flood the output
 
 
@@ -71,6 +72,14 @@ def fast_numbers(span: bytes):
     but plain numbers and whitespace that NumPy reads exactly as the lexer would."""
     if not span or span.isspace() or span.translate(None, _NUM_CHARS):
         return None
+    if len(span) < SMALL_SPAN:
+        # a colour or a transform: per-number float() beats NumPy's setup. For tokens made
+        # only of these characters, float() accepts exactly the lexer's number syntax and
+        # rounds as strtod does ("1-2", "1e", "-" raise: the exact path decides those)
+        try:
+            return np.array([float(t) for t in span.split()])
+        except ValueError:
+            return None
     try:
         if not any(m in span for m in _FLOAT_MARKS) and b"-" not in span and b"+" not in span:
             # unsigned integer runs (mesh indices) parse ~8x faster than floats (NumPy's integer

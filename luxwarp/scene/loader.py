@@ -8,6 +8,7 @@ error was found; warnings stay in the `Diagnostics` passed in.
 
 from __future__ import annotations
 
+import gc
 import os
 
 from ..lxs.errors import Diagnostic, Diagnostics, FileLoc, SceneError
@@ -57,7 +58,15 @@ def _load(data: bytes, path: str, base_dir: str, diagnostics: Diagnostics) -> li
     lexer = Lexer(data, path, diagnostics, base_dir)
     builder = Builder(path, diagnostics)
     parser = Parser(lexer, builder, diagnostics)
-    parser.parse()
+    # parsing allocates millions of small, acyclic objects: the cyclic collector's passes
+    # over the growing description cost ~30% of the time and free nothing
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        parser.parse()
+    finally:
+        if collecting:
+            gc.enable()
     worlds = []
     if not diagnostics.too_many():  # else parsing stopped early: block errors would be noise
         worlds = builder.finish(parser.tok.loc)

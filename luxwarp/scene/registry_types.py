@@ -185,13 +185,22 @@ class ParamTable(dict):
                 return spec
         return None
 
+    def __setitem__(self, key, value):
+        self.__dict__.pop("_candidates", None)  # (tables are filled once; this keeps the cache honest)
+        dict.__setitem__(self, key, value)
+
     def candidates(self, name: str) -> list:
-        """Every spec LuxRender would consult for a parameter called `name`."""
-        out = [spec for spec in self.values() if spec.name == name or name in spec.aliases]
-        if not out:
-            spec = self._resolve(name)
-            out = [spec] if spec is not None else []
-        return out
+        """Every spec LuxRender would consult for a parameter called `name` (cached: this runs
+        for every parameter of every statement)."""
+        cache = self.__dict__.setdefault("_candidates", {})
+        out = cache.get(name)
+        if out is None:
+            out = [spec for spec in self.values() if spec.name == name or name in spec.aliases]
+            if not out:
+                spec = self._resolve(name)
+                out = [spec] if spec is not None else []
+            cache[name] = out
+        return list(out)
 
 
 @dataclass

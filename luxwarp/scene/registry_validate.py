@@ -136,22 +136,24 @@ def _count_words(n: int, type_word: str) -> str:
 
 def _check_count(spec, ps, p, diagnostics) -> bool:
     n = len(p.values)
-    got = f"{n} number{'s' if n != 1 else ''}" if p.type not in ("string", "texture", "bool") \
-        else f"{n} value{'s' if n != 1 else ''}"
-    where = f"{_decl(p)} {p.describe_value()} of {_owner(spec)}"
+    count = 1 if p.type == "texture" else ps.count
     if p.type in TRIPLES and n % 3 != 0:
         want = _count_words(ps.count, p.type) if ps.count else f"a multiple of 3 numbers ({p.type}s)"
-        diagnostics.error(p.loc, f"wrong number of values for {where}: expected {want}, got {got}")
+    elif n == 0:
+        diagnostics.error(p.loc, f"no values for {_where(spec, p)}")
         return False
-    if n == 0:
-        diagnostics.error(p.loc, f"no values for {where}")
-        return False
-    count = 1 if p.type == "texture" else ps.count
-    if count is not None and p.count != count:
-        diagnostics.error(p.loc, f"wrong number of values for {where}: expected "
-                                 f"{_count_words(count, p.type)}, got {got}")
-        return False
-    return True
+    elif count is not None and p.count != count:
+        want = _count_words(count, p.type)
+    else:
+        return True  # (the common case builds no message)
+    got = f"{n} number{'s' if n != 1 else ''}" if p.type not in ("string", "texture", "bool") \
+        else f"{n} value{'s' if n != 1 else ''}"
+    diagnostics.error(p.loc, f"wrong number of values for {_where(spec, p)}: expected {want}, got {got}")
+    return False
+
+
+def _where(spec, p) -> str:
+    return f"{_decl(p)} {p.describe_value()} of {_owner(spec)}"
 
 
 # -- values ----------------------------------------------------------------------------------

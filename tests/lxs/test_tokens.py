@@ -160,15 +160,18 @@ def test_integer_fast_path_keeps_signs_and_big_numbers(span):
         assert array_or_bracket.value.tolist() == exact
 
 
-def test_fast_path_equals_the_exact_path_on_random_number_soup():
+@pytest.mark.parametrize("pad", [0, 200], ids=["short span", "long span"])  # float() / NumPy readers
+def test_fast_path_equals_the_exact_path_on_random_number_soup(pad):
     from hypothesis import given, settings, strategies as st
 
-    from luxwarp.lxs.tokens import fast_numbers
+    from luxwarp.lxs.tokens import SMALL_SPAN, fast_numbers
 
-    @settings(max_examples=400, deadline=None, derandomize=True)
+    assert pad == 0 or pad > SMALL_SPAN
+
+    @settings(max_examples=300, deadline=None, derandomize=True)
     @given(st.text(alphabet="0123456789-+.eE \n", max_size=24))
     def check(text):
-        span = text.encode()
+        span = text.encode() + b" 1.5" * (pad // 4)
         fast = fast_numbers(span)
         if fast is not None:
             exact = [t.value for t in toks(b"X " + span, Diagnostics()) if t.kind is NUMBER]
