@@ -50,5 +50,19 @@ def load_film_flm(film, path, add=True) -> bool:
         film.screen_weight += b[:, 1, ..., 4]
     film.counts += data.counts
     if data.params:
+        before = dict(film.settings.values)
         film.gui_params = apply_film_params(data.params, film.settings.values, film.groups)
+        changed = [k for k, v in before.items() if not _same(v, film.settings.values[k])]
+        if changed:  # 0.8 does this silently; say it, or an edited scene seems ignored
+            film._warn(f"FLM file {path} overrides the scene's {', '.join(changed)} (as LuxRender 0.8 "
+                       "does on resume)")
     return True
+
+
+def _same(a, b) -> bool:
+    """Equal up to the FLM's float32 rounding."""
+    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return bool(np.isclose(float(a), float(b), rtol=1e-6, atol=0.0))
+    return a == b

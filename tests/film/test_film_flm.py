@@ -53,10 +53,20 @@ def test_film_params_count_and_override(make_film, tmp_path):
     assert [p.id for p in data.params[:12]] == [0, 1, 2, 3, 4, 5, 6, 7, 8, 64, 9, 10]
     assert data.param(0) == 1.0 and data.param(17) == pytest.approx(1.8)
     assert data.param(52, 1) == "sky" and data.param(53, 1) == 3.0
-    other = make_film({"xresolution": 6, "yresolution": 4}, light_groups=["default", "sky"])
+    diags = Diagnostics()
+    other = make_film({"xresolution": 6, "yresolution": 4}, light_groups=["default", "sky"],
+                      diagnostics=diags)
     assert other.load_flm(path)
     assert other.settings.tonemapkernel == "linear" and other.settings.gamma == pytest.approx(1.8)
     assert other.groups[1]["scale"] == 3.0
+    # the override is said once, naming what changed (float32 rounding of 2.8 etc. is no change)
+    notes = [d.message for d in diags.warnings if "overrides" in d.message]
+    assert len(notes) == 1 and "tonemapkernel, " in notes[0] and "gamma" in notes[0]
+    assert "linear_fstop" not in notes[0] and "reinhard_burn" not in notes[0]
+    same = Diagnostics()
+    assert make_film({"xresolution": 6, "yresolution": 4, "tonemapkernel": "linear", "gamma": 1.8},
+                     light_groups=["default", "sky"], diagnostics=same).load_flm(path)
+    assert not [d for d in same.warnings if "overrides" in d.message]
 
 
 def _render(film, device, n, seed):
