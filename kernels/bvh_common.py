@@ -19,14 +19,14 @@ wp.set_module_options({"enable_backward": False})
 # construction (<= Morton bits + log2(primitives) per level, see bvh_build.py); the host checks
 # tlas_depth + blas_depth < STACK_SIZE and refuses to build otherwise, so the stack never overflows.
 STACK_SIZE = wp.constant(192)
-StackVec = wp.types.vector(length=192, dtype=wp.int32)
+StackVec = wp.types.vector(length=384, dtype=wp.int32)  # (node, bits of its entry distance) per entry
 
 
 
-# An uninitialised stack: a value-constructed vector would zero 768 bytes per traced ray.
+# An uninitialised stack: a value-constructed vector would zero 1.5 KB per traced ray.
 @wp.func_native(
     """
-union Uninit { wp::vec_t<192, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
+union Uninit { wp::vec_t<384, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
 Uninit u;
 return u.v;
 """

@@ -6,8 +6,8 @@ nodes with both child boxes in the parent; one stack for both levels.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, load_vec4, new_stack, safe_inverse,
-                                        slab_entry)  # fmt: skip
+from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, int_bits_as_float, load_vec4,
+                                        new_stack, safe_inverse, slab_entry)  # fmt: skip
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
@@ -151,7 +151,8 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     wp.atomic_add(accel.overflow, 0, 1)
                     break
                 near = wp.where(te[1] < te[0], ch[1], ch[0])
-                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                stack[2 * sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                stack[2 * sp + 1] = float_bits_as_int(wp.max(te[0], te[1]))
                 sp += 1
                 cur = near
                 continue
@@ -198,7 +199,8 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                                 wp.atomic_add(accel.overflow, 0, 1)
                                 return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                             near = wp.where(te[1] < te[0], ch[1], ch[0])
-                            stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                            stack[2 * sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                            stack[2 * sp + 1] = float_bits_as_int(wp.max(te[0], te[1]))
                             sp += 1
                             bcur = near
                             continue
@@ -221,14 +223,23 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                                 best_v = r[2]
                                 if any_hit == 1:
                                     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
-                    if sp == sp_base:
+                    # pop, skipping entries whose box starts beyond the closest hit found since the push
+                    bcur = int(-1)
+                    while sp > sp_base:
+                        sp -= 1
+                        if int_bits_as_float(stack[2 * sp + 1]) < best_t:
+                            bcur = stack[2 * sp]
+                            break
+                    if bcur == -1:
                         break
-                    sp -= 1
-                    bcur = stack[sp]
-        if sp == 0:
+        cur = int(-1)
+        while sp > 0:
+            sp -= 1
+            if int_bits_as_float(stack[2 * sp + 1]) < best_t:
+                cur = stack[2 * sp]
+                break
+        if cur == -1:
             break
-        sp -= 1
-        cur = stack[sp]
     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
 
 
