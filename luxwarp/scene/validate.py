@@ -144,15 +144,19 @@ def _check_plymesh(shape, desc, diagnostics):
 
 
 def _check_by_geometry(shape, desc, diagnostics):
-    """heightfield, nurbs, stlmesh: their count and file rules live in luxwarp.geometry, so
-    run its builder into a scratch collector and keep the errors (its warnings come again
-    when the shape is built for rendering)."""
+    """nurbs: its rules live in luxwarp.geometry (a small, fixed-size tessellation), so run
+    the builder into a scratch collector and keep the errors (its warnings come again when
+    the shape is built for rendering)."""
+    import warnings
+
     from ..geometry.shapes import build_shape
     from ..lxs.errors import Diagnostics
 
     scratch = Diagnostics()
     try:
-        build_shape(shape, desc.base_dir, scratch)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")  # NumPy noise from degenerate input is no diagnostic
+            build_shape(shape, desc.base_dir, scratch)
     except ImportError:  # geometry not installed: nothing more to check here
         return
     except Exception as exc:  # noqa: BLE001 - a geometry bug must not become a traceback here
@@ -161,10 +165,43 @@ def _check_by_geometry(shape, desc, diagnostics):
     diagnostics.items.extend(scratch.errors)
 
 
+def _check_heightfield(shape, desc, diagnostics):
+    """luxwarp.geometry.heightfield's rules (same messages), without tessellating: a field of
+    millions of heights would cost GBs here and is built once, for rendering."""
+    params = shape.params.params
+    nu, nv, pz = params.get(("integer", "nu")), params.get(("integer", "nv")), params.get(("float", "Pz"))
+    if nu is None or nv is None or pz is None or len(nu.values) != 1 or len(nv.values) != 1:
+        diagnostics.error(shape.loc, 'Shape "heightfield" needs "integer nu", "integer nv" and "float Pz"; '
+                                     "shape ignored")
+        return
+    n_u, n_v = int(nu.values[0]), int(nv.values[0])
+    if n_u < 2 or n_v < 2:
+        return  # the registry's error ("integer nu" ... must be >= 2)
+    if len(pz.values) != n_u * n_v:
+        diagnostics.error(pz.loc, f'"float Pz" has {len(pz.values)} values, nu*nv = {n_u * n_v}; shape ignored')
+
+
+def _check_stlmesh(shape, desc, diagnostics):
+    """The STL file is read (not welded or subdivided) as luxwarp.geometry will read it."""
+    p = shape.params.params.get(("string", "filename"))
+    if p is None or not p.values[0]:
+        diagnostics.error(shape.loc, 'Shape "stlmesh" needs "string filename"; shape ignored')
+        return
+    try:
+        from ..geometry.stl import StlError, read_stl
+    except ImportError:
+        return
+    name = p.values[0]
+    try:
+        read_stl(name if os.path.isabs(name) else os.path.join(desc.base_dir, name))
+    except StlError as exc:
+        diagnostics.error(p.loc, f"{exc}; shape ignored")
+
+
 _SHAPE_CHECKS = {"trianglemesh": _check_trianglemesh, "mesh": _check_mesh,
                  "loopsubdiv": _check_loopsubdiv, "plymesh": _check_plymesh,
-                 "heightfield": _check_by_geometry, "nurbs": _check_by_geometry,
-                 "stlmesh": _check_by_geometry}
+                 "heightfield": _check_heightfield, "nurbs": _check_by_geometry,
+                 "stlmesh": _check_stlmesh}
 
 
 def ply_triangles(path: str) -> int:

@@ -404,3 +404,35 @@ def test_texture_names_are_only_looked_up_for_texture_slots():
                      'WorldEnd')
     assert errs == ['<string>:3:28: error: texture "a" is a float texture, but "tex1" needs a color texture',
                     '<string>:3:47: error: undefined texture "zz"']
+
+
+@pytest.mark.parametrize("params", ['"integer nu" [2] "integer nv" [2] "float Pz" [0 0 0]',
+                                    '"integer nu" [1] "integer nv" [2] "float Pz" [0 0]',
+                                    '"integer nu" [2] "float Pz" [0 0]'])
+def test_heightfield_check_says_what_geometry_says(params):
+    # --check does not tessellate heightfields (millions of heights would cost GBs): its own
+    # count rules must stay those of luxwarp.geometry.heightfield
+    from luxwarp.geometry.heightfield import build_heightfield
+
+    from luxwarp.lxs.parser import Lexer, Parser
+    from luxwarp.scene.builder import Builder
+
+    text = f'WorldBegin\nShape "heightfield" {params}\nWorldEnd'
+    errs = errors_of(text)
+    d = Diagnostics()
+    b = Builder("<string>", d)
+    Parser(Lexer(text.encode(), "<string>", d, "."), b, d).parse()  # built, not validated
+    geometry = Diagnostics()
+    build_heightfield(b.worlds[0].shapes[0], geometry)
+    if "[1]" in params:  # the registry's range error stands for geometry's
+        assert errs == ['<string>:2:21: error: "integer nu" of shape "heightfield" must be >= 2, got 1']
+        assert [e.message for e in geometry.errors] == ["heightfield needs nu >= 2 and nv >= 2; shape ignored"]
+    else:
+        assert errs == [str(e) for e in geometry.errors]
+
+
+def test_degenerate_nurbs_check_prints_no_numpy_warnings(capfd):
+    errors_of('WorldBegin\nShape "nurbs" "integer nu" [2] "integer uorder" [2] "float uknots" [0 0 1 1] '
+              '"integer nv" [2] "integer vorder" [2] "float vknots" [0 0 1 1] '
+              '"point P" [0 0 0 1 0 0 0 1 0 1 1 0] "float u0" [0] "float u1" [1e9]\nFoo\nWorldEnd')
+    assert "Warning" not in capfd.readouterr().err
