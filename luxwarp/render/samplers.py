@@ -52,6 +52,13 @@ class SamplerSettings:
         return pixel_order(self.pixelsampler, sample_extent, seed=self.seed, pass_index=pass_index)
 
 
+def _reported(diag, entity, name, value) -> bool:
+    """True if the loader's registry check already warned about this string value (a
+    warning at the parameter's own place naming it): it is not said twice."""
+    p = entity.params.get(name, "string") if entity is not None else None
+    return p is not None and any(d.loc == p.loc and f'"{value}"' in d.message for d in diag.items)
+
+
 def make_sampler(sampler, diagnostics: Diagnostics | None = None, seed: int = 0) -> SamplerSettings:
     """SamplerSettings for a `Sampler` entity (None: 0.8's default random sampler)."""
     diag = diagnostics if diagnostics is not None else Diagnostics()
@@ -88,7 +95,8 @@ def make_sampler(sampler, diagnostics: Diagnostics | None = None, seed: int = 0)
 
     order = "vegas" if substituted else _value(sampler, "pixelsampler", "string", "vegas")
     if order not in PIXEL_SAMPLERS:
-        diag.warning(loc, f'unknown pixelsampler "{order}"; using "linear" (as 0.8)')
+        if not _reported(diag, sampler, "pixelsampler", order):
+            diag.warning(loc, f'unknown pixelsampler "{order}"; using "linear" (as 0.8)')
         order = "linear"
     return SamplerSettings(type=kind, pixelsamples=int(pixelsamples), pixelsampler=order,
                            seed=int(seed), requested=requested)

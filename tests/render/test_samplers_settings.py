@@ -61,3 +61,14 @@ def test_pixelsampler_names():
     assert any("spiral" in w.message for w in diag.warnings)
     s = make_sampler(sampler("random", pixelsampler="random"))
     np.testing.assert_array_equal(s.pixel_order((0, 5, 0, 3)), np.arange(15))  # 0.8: "random" is linear
+
+
+def test_loaded_pixelsampler_choice_is_warned_about_once():
+    # the registry already says "spiral" is not a pixel sampler; make_sampler must not repeat it
+    from luxwarp.scene.loader import load_string
+
+    diag = Diagnostics()
+    desc = load_string('Sampler "random" "string pixelsampler" ["spiral"]\nWorldBegin\nWorldEnd\n',
+                       diagnostics=diag)
+    assert make_sampler(desc.sampler, diag).pixelsampler == "linear"
+    assert sum("spiral" in w.message for w in diag.warnings) == 1, [str(w) for w in diag.warnings]
