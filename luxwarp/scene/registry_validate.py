@@ -251,7 +251,8 @@ def _type_line(spec: TypeSpec) -> str:
     if spec.era != "0.8":
         bits.append(f"[{spec.era}]")
     status = spec.status if spec.status != SUBSTITUTED else f"substituted by {spec.substitute}"
-    bits.append(f"-- {status}" + (f" ({spec.warning})" if spec.warning else ""))
+    why = spec.warning or (spec.note if spec.status in (UNSUPPORTED, NOT_APPLICABLE) else "")
+    bits.append(f"-- {status}" + (f" ({why})" if why else ""))
     return " ".join(bits)
 
 

@@ -51,7 +51,7 @@ _TEXTURES_LATER = "rendered as a neutral grey or its constant value until the te
 
 # (category, type) -> note: accepted into the description, not rendered (warns once)
 UNSUPPORTED_TYPES = {
-    ("light", "area"): 'LuxRender 0.8 has no LightSource "area" (use AreaLightSource "area"); skipped',
+    ("light", "area"): "skipped",  # (its TypeSpec note says what to write instead)
     # luxwarp.render.lights builds sun/sky/sunsky stand-ins but not these two 1.x names (yet)
     ("light", "sky2"): "no light is added " + _LIGHTS_LATER,
     ("light", "sunsky2"): "no light is added " + _LIGHTS_LATER,

@@ -96,3 +96,14 @@ def test_light_statuses_match_what_the_light_builder_builds():
             builder.add_light(light)
         built = len(builder.rows) > 0
         assert built == (spec.status != "unsupported"), (name, spec.status, len(builder.rows))
+
+
+def test_list_says_why_a_type_is_ignored():
+    lines = registry.describe("light").splitlines()
+    assert '  "sunsky2" [1.x] -- unsupported (no light is added until the lights issue)' in lines
+    assert ('  "area" [doc] -- unsupported (LuxRender 0.8 has no LightSource "area": use AreaLightSource "area" '
+            'before a Shape; skipped)') in lines
+    _, d = _load('WorldBegin\nLightSource "area"\nWorldEnd')
+    assert [str(w) for w in d.warnings] == [
+        's.lxs:2:1: warning: light "area" is accepted but ignored: LuxRender 0.8 has no LightSource "area": '
+        'use AreaLightSource "area" before a Shape; skipped']
