@@ -60,7 +60,7 @@ class Film:
         self.clear()
         self._crf = None
         self._crf_name = None
-        if settings.outlierrejection_k > OUTLIER_MAX_K and not settings.debug:
+        if settings.outlierrejection_k > OUTLIER_MAX_K:
             self._warn(f"outlierrejection_k {settings.outlierrejection_k}: luxwarp uses at most "
                        f"{OUTLIER_MAX_K} neighbours")
         if settings.premultiplyalpha:
@@ -168,9 +168,10 @@ class Film:
         return int(min(s.reject_warmup * self.samples_per_pass, 2**31 - 1))
 
     def outlier_k(self) -> int:
-        """Neighbours of the outlier density test (0: off; debug turns it off)."""
+        """Neighbours of the outlier density test (0: off). `debug` does not turn it off:
+        in 0.8 debug only disables the max-Y warm-up rule (core/film.cpp AddSample)."""
         s = self.settings
-        return 0 if s.debug or s.outlierrejection_k <= 0 else int(min(s.outlierrejection_k, OUTLIER_MAX_K))
+        return 0 if s.outlierrejection_k <= 0 else int(min(s.outlierrejection_k, OUTLIER_MAX_K))
 
     def device_film(self, device="cpu"):
         """A new FilmDevice on `device` (one per CPU launch thread); merged by

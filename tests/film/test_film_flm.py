@@ -150,6 +150,9 @@ def test_rejection_on_device(make_film, device):
     # debug disables the rule
     dbg = make_film({"xresolution": 4, "yresolution": 4, "reject_warmup": 1, "debug": True}, "box")
     assert dbg.reject_warmup_contributions() == 0
+    # ... but not the outlier density test: 0.8's AddSample runs it whatever debug says
+    dbg_k = make_film({"xresolution": 4, "yresolution": 4, "outlierrejection_k": 3, "debug": True}, "box")
+    assert dbg_k.outlier_k() == 3 and dbg_k.reject_warmup_contributions() == 0
 
 
 def test_splats_and_sample_counts(make_film, device):
