@@ -3,8 +3,9 @@ luxwarp next to other renderers measured in the same command.
 
 GPU (--device cuda, 1024x1024): luxwarp and Mitsuba 3 (cuda_ad_rgb).
 CPU (--device cpu, 256x256): luxwarp (one launch thread per core) and LuxCore
-PATHCPU (pyluxcore 2.11.2, own subprocess) with the same thread count, plus
-Mitsuba 3 llvm_ad_rgb when installed. Renderers that are not installed are
+PATHCPU (pyluxcore 2.11.2, own subprocess) with the same thread count, each for
+--seconds, plus Mitsuba 3 llvm_ad_rgb (64 spp) when installed; the 1-minute load
+average is reported. Renderers that are not installed are
 reported as absent. The scene is written by this script (.lxs + .ply walls).
 
     python benchmarks/render.py --device cpu [--json] [--seconds 10]
@@ -286,7 +287,8 @@ def main(argv=None):
     ap.add_argument("--device", default="auto", help="cpu, cuda or auto")
     ap.add_argument("--resolution", type=int, default=None, help="square size (cpu 256, gpu 1024)")
     ap.add_argument("--depth", type=int, default=8)
-    ap.add_argument("--spp", type=int, default=None, help="luxwarp/mitsuba spp (cpu 16, gpu 256)")
+    ap.add_argument("--spp", type=int, default=None,
+                    help="luxwarp/mitsuba spp (gpu 256; cpu 1024, i.e. --seconds decides, as for LuxCore)")
     ap.add_argument("--seconds", type=float, default=10.0, help="time limit per cpu renderer")
     ap.add_argument("--threads", type=int, default=None, help="cpu threads (default: cores)")
     ap.add_argument("--repeat", type=int, default=2, help="interleaved rounds; the best of each is kept")
@@ -302,7 +304,9 @@ def main(argv=None):
         return 2
     gpu = not device.startswith("cpu")
     res = args.resolution or (1024 if gpu else 256)
-    spp = args.spp or (256 if gpu else 16)
+    # cpu: luxwarp halts at --seconds like LuxCore (a 1 s run is at the mercy of the other jobs
+    # on a shared machine); Mitsuba renders spp / 4 per round
+    spp = args.spp or (256 if gpu else 1024)
     threads = args.threads or driver.default_threads("cpu")
     folder = tempfile.mkdtemp(prefix="luxwarp-bench-")
     lxs = write_scene(folder, res, res, args.depth)
@@ -322,7 +326,8 @@ def main(argv=None):
             absent.append({"renderer": "luxcore PATHCPU", "error": "not installed (pip install pyluxcore==2.11.2)"})
         if _installed("mitsuba"):
             runs.append(lambda: bench_mitsuba(folder, "llvm_ad_rgb", res, res, args.depth,
-                                              max(1, spp // 4), threads))
+                                              max(1, min(spp // 4, 64)), threads))
+    load_before = os.getloadavg()[0]  # other jobs on the machine (the benchmark adds ~threads)
     # interleaved repeats, best of each: a busy machine slows whichever runs at the time
     best = [None] * len(runs)
     for _ in range(max(1, args.repeat)):
@@ -340,11 +345,12 @@ def main(argv=None):
             # per CPU-second of work: robust when other processes share the cores
             r["luxwarp_ratio_per_cpu_s"] = base_cpu / r["msamples_per_cpu_s"]
     report = {"scene": "matte cornell box", "resolution": [res, res], "maxdepth": args.depth,
-              "device": device, "results": results}
+              "device": device, "load_average_1min": {"before": load_before, "after": os.getloadavg()[0]}, "results": results}
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        print(f"matte Cornell box {res}x{res}, maxdepth {args.depth}, device {device}")
+        print(f"matte Cornell box {res}x{res}, maxdepth {args.depth}, device {device}, "
+              f"load average (1 min) {load_before:.2f} before, {os.getloadavg()[0]:.2f} after")
         for r in results:
             if "error" in r:
                 print(f"  {r['renderer']:<28} absent: {r['error']}")
