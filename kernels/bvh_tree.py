@@ -62,7 +62,7 @@ def _morton_bits(n_seg):
     return bits, seg_bits
 
 
-def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=8):
+def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=4):
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
     method "ploc" (default; falls back to "lbvh" if its depth could threaten the traversal stack) or "lbvh"."""
     n = lower.shape[0]
