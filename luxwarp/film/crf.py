@@ -26,6 +26,7 @@ Portra_160VCCD Portra_400NCCD Portra_400VCCD Portra_800CD
 """.split())
 
 _CHANNELS = ("Red", "Green", "Blue")
+REC709_Y = np.array([0.212671, 0.715160, 0.072169])  # 0.8's RGBColor::Y weights (core/color.h)
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _NUMERIC_LINE = re.compile(r"^[-+0-9.eE,;\s]+$")
 
@@ -58,44 +59,48 @@ class CameraResponse:
         return np.interp(x, i, b)  # piecewise linear, clamped to the end values
 
     def _remove_gamma(self):
-        """Fit B ~ I^g (Gauss-Newton from g = 1) to the mapped grey, then B <- B^(1/g)."""
-        from .pipeline import ColourSpace
-
+        """Fit B ~ I^g to the mapped grey, then B <- B^(1/g), as 0.8's EstimateGamma: grey =
+        Rec.709 Y of the mapped (I, I, I) at every distinct I (RGBColor::Y, whatever the
+        film's colour space), Gauss-Newton from g = 1, points with I < 1e-12 left out,
+        stopping when the squared residual sum changes by < 1e-6 or the step is < 1e-9
+        (at most 100 steps), the result rounded to float32."""
         xs = np.unique(np.concatenate([i for i, _ in self.curves.values()]))
         if self.colour:
-            cs = ColourSpace((0.63, 0.34), (0.31, 0.595), (0.155, 0.07), (0.314275, 0.329411))
-            rgb = np.stack([self._eval(c, xs) for c in _CHANNELS], axis=-1)
-            y = cs.luminance(rgb)
+            y = np.stack([self._eval(c, xs) for c in _CHANNELS], axis=-1) @ REC709_Y
         else:
             y = self._eval("Red", xs)
-        keep = xs > 0
+        keep = xs >= 1e-12
         x, y = xs[keep], y[keep]
-        g = 1.0
-        for _ in range(50):
-            p = x**g
-            r = p - y
-            j = p * np.log(x)
-            den = float((j * j).sum())
-            if den == 0.0:
+        lx = np.log(x)
+        g, last_ssr = 1.0, 1e30
+        for _ in range(100):
+            xg = np.exp(g * lx)
+            r = y - xg
+            ssr = float((r * r).sum())
+            if abs(ssr - last_ssr) < 1e-6:
                 break
-            step = float((j * r).sum()) / den
-            g -= step
-            if abs(step) < 1e-10:
+            j = lx * xg
+            jtj = float((j * j).sum())
+            if jtj == 0.0:
                 break
+            delta = float((j * r).sum()) / jtj
+            if abs(delta) < 1e-9:
+                break
+            g += delta
+            last_ssr = ssr
+        g = float(np.float32(g))
         if np.isfinite(g) and g > 0:
             self.gamma = g
             self.curves = {c: (i, np.maximum(b, 0.0) ** (1.0 / g)) for c, (i, b) in self.curves.items()}
 
     # -- applying -----------------------------------------------------------------
     def apply(self, rgb, colour_space=None):
+        """Per channel I -> B; monochrome: every channel = f(Rec.709 Y(rgb)) (0.8's
+        RGBColor::Y; `colour_space` is accepted for the callers but, as in 0.8, not used)."""
         rgb = np.asarray(rgb, dtype=np.float64)
         if self.colour:
             return np.stack([self._eval(c, rgb[..., k]) for k, c in enumerate(_CHANNELS)], axis=-1)
-        if colour_space is None:
-            lum = rgb @ np.array([0.212671, 0.715160, 0.072169])
-        else:
-            lum = colour_space.luminance(rgb)
-        v = self._eval("Red", lum)
+        v = self._eval("Red", rgb @ REC709_Y)
         return np.repeat(v[..., None], 3, axis=-1)
 
 

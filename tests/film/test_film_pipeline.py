@@ -167,6 +167,26 @@ def test_crf_parse_and_gamma_removal(tmp_path):
     np.testing.assert_allclose(raw.apply(np.array([[0.5, 0.375, 0.5]])), [[0.25, 0.15625, 0.25]])
 
 
+def test_crf_gamma_fit_uses_rec709_grey(tmp_path, cs):
+    # 0.8 fits the gamma to RGBColor::Y (Rec.709 weights) of the mapped grey, not to the
+    # film colour space's Y: with a steep blue curve the two fits differ by ~0.02
+    i = np.linspace(0.0, 1.0, 21)
+    fmt = lambda v: ", ".join(f"{x:.9g}" for x in v)  # noqa: E731
+    text = "".join(f"film{c}\ngraph: I\nI = {fmt(i)}\nB = {fmt(i ** g)}\n"
+                   for c, g in (("Red", 1.0), ("Green", 1.0), ("Blue", 8.0)))
+    (tmp_path / "steep.crf").write_text(text)
+    crf = CameraResponse.from_file(str(tmp_path / "steep.crf"))
+    grid = np.linspace(0.9, 1.4, 50001)  # least squares over I > 0, brute force
+    ssr = lambda w: (((np.stack([i, i, i ** 8], -1) @ w)[1:, None] - i[1:, None] ** grid) ** 2).sum(0)  # noqa: E731
+    rec709 = grid[np.argmin(ssr(np.array([0.212671, 0.715160, 0.072169])))]
+    film_y = grid[np.argmin(ssr(cs.xyz_from_rgb[1]))]
+    assert abs(rec709 - film_y) > 0.015
+    assert crf.gamma == pytest.approx(rec709, abs=2e-3)
+    # monochrome curves map Rec.709 Y too, whatever colour space the caller passes
+    mono = CameraResponse(parse_dorf("Mono\ngraph\nI = 0, 1\nB = 0, 1\n"), remove_gamma=False)
+    np.testing.assert_allclose(mono.apply(np.array([[1.0, 0.0, 0.0]]), cs), 0.212671)
+
+
 def test_crf_monochrome_and_errors(tmp_path):
     mono = CameraResponse(parse_dorf("Mono\ngraph\nI = 0, 1\nB = 0, 1\n"), remove_gamma=False)
     out = mono.apply(np.array([[1.0, 0.0, 0.0]]))
