@@ -329,6 +329,11 @@ def _finish(device, blas, meshes, quadrics, instances):
             quad_lo[q], quad_hi[q] = np.asarray(quadrics.bounds[q][0]), np.asarray(quadrics.bounds[q][1])
         else:
             quad_lo[q], quad_hi[q] = _default_quadric_bounds(kinds[q], params[q])
+    for i, inst in enumerate(instances):
+        limit = len(meshes) if inst.kind == KIND_MESH else n_q
+        if inst.kind not in (KIND_MESH, KIND_QUADRIC) or not 0 <= inst.geom < limit:
+            raise ValueError(f"build_accel: instance {i} refers to {'mesh' if inst.kind == KIND_MESH else 'quadric'} "
+                             f"{inst.geom}, which does not exist")  # fmt: skip
     n_i = len(instances)
     single = n_i == 1 and instances[0].world_from_instance_end is None
     if single:  # one static instance: its boxes are never tested, so no read-back of the mesh boxes

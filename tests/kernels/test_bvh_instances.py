@@ -121,3 +121,11 @@ def test_empty_scene_misses(device):
     accel = build_accel(device, [])
     h = trace(accel, np.zeros((4, 3), np.float32), np.tile(np.array([[0, 0, 1]], np.float32), (4, 1)), device)
     assert np.all(h["hit"] == 0)
+
+
+def test_instance_of_missing_geometry_is_an_error():
+    pos, idx = blob(5, 6)
+    with pytest.raises(ValueError, match="mesh 3"):
+        build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(3, np.eye(4))])
+    with pytest.raises(ValueError, match="quadric 0"):
+        build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4), KIND_QUADRIC)])
