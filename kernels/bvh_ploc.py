@@ -147,6 +147,7 @@ def merge_and_compact(
     keep_flag: wp.array(dtype=wp.int32),
     keep_scan: wp.array(dtype=wp.int32),
     state: wp.array(dtype=wp.int32),
+    round_index: int,
     n_leaves: int,
     c_trav: float,
     c_isect: float,
@@ -159,9 +160,24 @@ def merge_and_compact(
     node_child: wp.array(dtype=wp.vec2i),
     node_collapse: wp.array(dtype=wp.int32),
     clusters_out: wp.array(dtype=wp.int32),
+    state_out: wp.array(dtype=wp.int32),
+    round_info: wp.array(dtype=wp.vec2i),
 ):
+    """Also, by the last live thread: state_out = (clusters left, inner nodes so far, merges of this round)
+    and round_info[r] = (first node id, nodes created) for the top-down pass. The state is double-buffered
+    (the other threads read `state` meanwhile), so rounds need no host synchronisation."""
     i = wp.tid()
-    if i >= state[0] or keep_flag[i] == 0:
+    n_cur = state[0]
+    if i == n_cur - 1:
+        n_next = keep_scan[i] + keep_flag[i]
+        merges = n_cur - n_next
+        round_info[round_index] = wp.vec2i(n_leaves + state[1], merges)
+        state_out[0] = n_next
+        state_out[1] = state[1] + merges
+        state_out[2] = merges
+        state_out[3] = 0
+        state_out[4] = round_index + 1
+    if i >= n_cur or keep_flag[i] == 0:
         return
     first_new_id = n_leaves + state[1]
     c = clusters[i]
@@ -174,22 +190,6 @@ def merge_and_compact(
                     node_child, node_collapse)  # fmt: skip
         c = node
     clusters_out[keep_scan[i]] = c
-
-
-@wp.kernel
-def finish_round(round_index: int, n_leaves: int, keep_flag: wp.array(dtype=wp.int32),
-                 keep_scan: wp.array(dtype=wp.int32), state: wp.array(dtype=wp.int32),
-                 round_info: wp.array(dtype=wp.vec2i)):  # fmt: skip
-    """One thread: state = (clusters left, inner nodes so far, merges of this round); round_info[r] =
-    (first node id, nodes created) for the top-down pass. Rounds run without host synchronisation."""
-    n_cur = state[0]
-    last = n_cur - 1
-    n_next = keep_scan[last] + keep_flag[last]
-    merges = n_cur - n_next
-    round_info[round_index] = wp.vec2i(n_leaves + state[1], merges)
-    state[1] = state[1] + merges
-    state[0] = n_next
-    state[2] = merges
 
 
 @wp.kernel

@@ -148,30 +148,31 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
     node_collapse = wp.empty(n - 1, dtype=wp.int32, device=device)
     clusters = [wp.empty(n, dtype=wp.int32, device=device) for _ in range(2)]
     nn, merge_flag, keep_flag, keep_scan = (wp.empty(n, dtype=wp.int32, device=device) for _ in range(4))
-    state = wp.array([n, 0, 1, 0, 0], dtype=wp.int32, device=device)
+    states = [wp.array([n, 0, 1, 0, 0], dtype=wp.int32, device=device), wp.zeros(5, dtype=wp.int32, device=device)]
     round_info = wp.zeros(MAX_PLOC_ROUNDS + TAIL_CLUSTERS + SYNC_EVERY, dtype=wp.vec2i, device=device)
     wp.launch(bvh_ploc.init_leaves, n, inputs=[order, lower, upper, seg, costs[1]],
               outputs=[node_lo, node_hi, node_cost, node_count, node_seg, clusters[0]], device=device)  # fmt: skip
     bound, n_rounds, done = n, 0, False  # bound: host-side upper bound of the live clusters (launch size)
     while bound > TAIL_CLUSTERS and not done:
         cur, nxt = clusters[n_rounds % 2], clusters[(n_rounds + 1) % 2]
+        state, state_next = states[n_rounds % 2], states[(n_rounds + 1) % 2]
         wp.launch(bvh_ploc.find_nearest, bound, inputs=[cur, state, radius, node_lo, node_hi, node_seg],
                   outputs=[nn], device=device)  # fmt: skip
         wp.launch(bvh_ploc.mark_merges, bound, inputs=[nn, state], outputs=[merge_flag, keep_flag], device=device)
         wp.utils.array_scan(keep_flag[:bound], keep_scan[:bound], inclusive=False)
-        wp.launch(bvh_ploc.merge_and_compact, bound, inputs=[cur, nn, merge_flag, keep_flag, keep_scan, state, n, *costs],
-                  outputs=[node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse, nxt],
-                  device=device)  # fmt: skip
-        wp.launch(bvh_ploc.finish_round, 1, inputs=[n_rounds, n, keep_flag, keep_scan],
-                  outputs=[state, round_info], device=device)  # fmt: skip
+        wp.launch(bvh_ploc.merge_and_compact, bound,
+                  inputs=[cur, nn, merge_flag, keep_flag, keep_scan, state, n_rounds, n, *costs],
+                  outputs=[node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse, nxt,
+                           state_next, round_info], device=device)  # fmt: skip
         n_rounds += 1
         if n_rounds % SYNC_EVERY == 0:
-            n_cur, _, merges, _, _ = (int(v) for v in state.numpy())
+            n_cur, _, merges, _, _ = (int(v) for v in state_next.numpy())
             bound = max(n_cur, 1)
             done = merges == 0  # only whole segments are left (more segments than TAIL_CLUSTERS)
             if n_rounds >= MAX_PLOC_ROUNDS:  # stalled (pathological input): the caller uses LBVH
                 return None, 1 << 30
     cur = clusters[n_rounds % 2]
+    state = states[n_rounds % 2]
     node_offset = wp.empty(total, dtype=wp.int32, device=device)
     node_depth = wp.empty(total, dtype=wp.int32, device=device)
     max_depth = wp.ones(1, dtype=wp.int32, device=device)
