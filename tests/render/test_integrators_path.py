@@ -64,6 +64,22 @@ def test_fixed_seed_reproducible(tmp_path, device):
     assert np.abs(a - c).max() > 0.0
 
 
+
+@pytest.mark.parametrize("integrator", ['"path" "integer maxdepth" [6]', '"directlighting"'])
+def test_samples_per_cpu_thread_do_not_change_the_image(tmp_path, monkeypatch, integrator):
+    """cpu kernel threads render CPU_SAMPLES_PER_THREAD samples in turn (serial order kept):
+    the same film bit for bit as one sample per thread, also with a partial last thread
+    (7 x 5 pixels x 3 spp = 105 samples)."""
+    import luxwarp.render.integrators as integrators
+
+    text = scene(f"SurfaceIntegrator {integrator}")
+    monkeypatch.setattr(integrators, "CPU_SAMPLES_PER_THREAD", 16)
+    a = render_text(text, tmp_path, "cpu", width=7, height=5, spp=3)[0]["default"]
+    monkeypatch.setattr(integrators, "CPU_SAMPLES_PER_THREAD", 1)
+    b = render_text(text, tmp_path, "cpu", width=7, height=5, spp=3)[0]["default"]
+    np.testing.assert_array_equal(a, b)
+    assert a[..., 1].mean() > 0.0
+
 @pytest.mark.parametrize("rr", ["probability", "none"])
 def test_russian_roulette_strategies_agree_with_efficiency(tmp_path, device, rr):
     """Unbiased RR: the same mean as the default strategy (deep paths, bright floor)."""
