@@ -176,5 +176,8 @@ def _render(worlds, args, diagnostics) -> int:
             report(exc.diagnostics[count:] if exc.diagnostics[:count] == diagnostics.items[:count]
                    else exc.diagnostics, args.quiet)
             return 1
-        report(diagnostics.items[count:], args.quiet)
+        new = diagnostics.items[count:]
+        report(new, args.quiet)
+        if any(d.severity == "error" for d in new):  # e.g. a shape that could not be built
+            return 1
     return 0

@@ -18,6 +18,7 @@ from .heightfield import build_heightfield
 from .meshes import TriangleMesh, _loc, build_triangle_mesh, finish_mesh, refine_mesh
 from .nurbs import build_nurbs
 from .ply import PlyError, read_ply
+from ..scene.assets import resolve_asset
 from .quadrics_host import QUADRIC_TYPES, Quadric, grid_triangles, pack_quadrics, quadric_area, quadric_bounds, \
     quadric_from_shape, tessellate_quadric
 from .subdivision import vertex_normals
@@ -52,6 +53,11 @@ def build_plymesh(shape, base_dir, diagnostics):
 
 
 def _resolve(base_dir, name):
+    """As LuxRender finds it (main folder, else the bare name there); when absent, the
+    plain path, so the reader's error names the file the scene asked for."""
+    found = resolve_asset(base_dir, name)
+    if found is not None:
+        return found
     return name if os.path.isabs(name) else os.path.join(base_dir or ".", name)
 
 

@@ -148,6 +148,8 @@ class Instance:
 class Camera(Entity):
     world_from_camera: np.ndarray = field(default_factory=identity)
     exterior: Volume | None = None  # the exterior current at WorldEnd
+    # camera motion ("string endtransform"): world_from_camera at shutterclose, None if static
+    world_from_camera_end: np.ndarray | None = None
 
 
 @dataclass

@@ -13,17 +13,9 @@ import os
 
 import numpy as np
 
+from .assets import resolve_asset  # noqa: F401  (re-exported: older callers import it from here)
+
 _PLY_TRIANGLES = {}  # (realpath, mtime, size) -> triangle count
-
-
-def resolve_asset(base_dir: str, name: str) -> str | None:
-    """A referenced file as LuxRender finds it (core.md 1.3): the path relative to
-    the main scene's folder, else its bare file name in that folder; None if absent."""
-    path = name if os.path.isabs(name) else os.path.join(base_dir, name)
-    if os.path.isfile(path):
-        return path
-    bare = os.path.join(base_dir, os.path.basename(name.replace("\\", "/")))
-    return bare if os.path.isfile(bare) else None
 
 
 # (category, parameter) of the string parameters that name an input file
