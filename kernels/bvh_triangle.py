@@ -1,5 +1,8 @@
 """Watertight ray/triangle test (Woop, Benthin, Wald 2013): the ray is sheared so that it runs along +z;
-edge functions of the sheared vertices decide the hit, with a float64 recomputation when one is exactly 0.
+edge functions of the sheared vertices decide the hit. Each edge function is a difference of two separately
+rounded products (never fused into an FMA), so a shared edge gives exactly opposite values in its two
+triangles: a ray through it hits at least one of them (both when the value is exactly 0) -- no cracks.
+(The paper's float64 re-evaluation of exact zeros only picks a single owner; it costs ~10 GPU registers.)
 In: per-ray RayShear from make_ray_shear; out: (t, u, v) with p = (1-u-v)*v0 + u*v1 + v*v2, t < 0 on a miss.
 """
 
@@ -47,13 +50,21 @@ def make_ray_shear(o: wp.vec3, d: wp.vec3) -> RayShear:
     return r
 
 
-@wp.func
-def edges_f64(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> wp.vec3:
-    """The three edge functions in double precision (only for the rare exact-zero case)."""
-    u = wp.float64(cx) * wp.float64(by) - wp.float64(cy) * wp.float64(bx)
-    v = wp.float64(ax) * wp.float64(cy) - wp.float64(ay) * wp.float64(cx)
-    w = wp.float64(bx) * wp.float64(ay) - wp.float64(by) * wp.float64(ax)
-    return wp.vec3(float(u), float(v), float(w))
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return __fsub_rn(__fmul_rn(a, b), __fmul_rn(c, d));
+#else
+{
+#pragma clang fp contract(off)
+    return a * b - c * d;
+}
+#endif
+"""
+)
+def diff_of_products(a: float, b: float, c: float, d: float) -> float:
+    """a*b - c*d with both products rounded (no FMA contraction): antisymmetric in (a,b) <-> (c,d)."""
+    ...
 
 
 @wp.func
@@ -67,14 +78,9 @@ def intersect_triangle(r: RayShear, v0: wp.vec3, v1: wp.vec3, v2: wp.vec3, tmin:
     by = b[1] - r.s[1] * b[2]
     cx = c[0] - r.s[0] * c[2]
     cy = c[1] - r.s[1] * c[2]
-    u = cx * by - cy * bx
-    v = ax * cy - ay * cx
-    w = bx * ay - by * ax
-    if u == 0.0 or v == 0.0 or w == 0.0:
-        e = edges_f64(ax, ay, bx, by, cx, cy)
-        u = e[0]
-        v = e[1]
-        w = e[2]
+    u = diff_of_products(cx, by, cy, bx)
+    v = diff_of_products(ax, cy, ay, cx)
+    w = diff_of_products(bx, ay, by, ax)
     miss = wp.vec3(-1.0, 0.0, 0.0)
     if (u < 0.0 or v < 0.0 or w < 0.0) and (u > 0.0 or v > 0.0 or w > 0.0):
         return miss

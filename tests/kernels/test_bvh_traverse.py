@@ -183,3 +183,24 @@ def test_triangle_only_variants_agree(device):
     assert np.array_equal(h["hit"], ref["hit"]) and np.array_equal(h["prim"], ref["prim"])
     assert np.array_equal(h["t"], ref["t"])
     assert np.array_equal(occ.numpy(), ref["hit"])
+
+
+def test_watertight_jittered_grid(device):
+    """A closed-looking sheet of jittered triangles: rays aimed at its vertices and edge midpoints from
+    random directions all hit (no ray slips between two triangles)."""
+    rng = np.random.default_rng(12)
+    k = 24
+    gx, gy = np.meshgrid(np.linspace(-1, 1, k), np.linspace(-1, 1, k), indexing="ij")
+    pts = np.stack([gx, gy, 0.05 * rng.normal(size=gx.shape)], -1).reshape(-1, 3)
+    pts[:, :2] += rng.uniform(-0.02, 0.02, (len(pts), 2))
+    i, j = np.meshgrid(np.arange(k - 1), np.arange(k - 1), indexing="ij")
+    a, b, c, d = i * k + j, (i + 1) * k + j, (i + 1) * k + j + 1, i * k + j + 1
+    idx = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    accel = build_accel(device, [MeshInput(pts.astype(np.float32), idx.astype(np.int32))])
+    inner = (i.reshape(-1) > 0) & (j.reshape(-1) > 0)
+    verts = pts[a.reshape(-1)[inner]]
+    mids = 0.5 * (pts[a.reshape(-1)] + pts[c.reshape(-1)])[inner]  # on the diagonals
+    targets = np.concatenate([verts, mids])
+    o = (targets + rng.normal(size=targets.shape) * [0.5, 0.5, 0.0] + [0.0, 0.0, 2.0]).astype(np.float32)
+    h = trace(accel, o, (targets - o).astype(np.float32), device)
+    assert np.all(h["hit"] == 1)
