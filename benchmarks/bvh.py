@@ -3,7 +3,7 @@ mesh (+ a large ground quad). Per builder: build time (device arrays in, synchro
 compile excluded), SAH cost, and Mrays/s for primary (pinhole camera), incoherent (random directions from
 surface points) and shadow rays (surface points to a point light); luxwarp's hits are checked against
 wp.Mesh's while timing. "luxwarp" traces with trace_closest / trace_shadow (quadric support compiled in),
-"luxwarp/tri" with their triangle-only variants (what a renderer uses for a scene without quadrics).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
+"luxwarp/tri" with their static-triangle variants (what a renderer uses when Accel.triangles_only).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
 """
 
 import argparse

@@ -1,6 +1,6 @@
 """Batch ray queries over arrays (tests, benchmarks, wavefront stages): intersect_closest writes one Hit per
 ray, intersect_shadow one 0/1 flag per ray. Rays are (origin, direction) arrays plus tmin/tmax/time arrays.
-The *_triangles variants serve scenes without quadric instances (fewer registers).
+The *_triangles variants serve scenes of static mesh instances only (Accel.triangles_only; fewer registers).
 """
 
 import warp as wp

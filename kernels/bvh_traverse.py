@@ -123,11 +123,12 @@ def make_hit(accel: Accel, t: float, slot: int, inst: int, u: float, v: float) -
 
 @wp.func
 def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int,
-             quadrics: int) -> Hit:  # fmt: skip
+             general: int) -> Hit:  # fmt: skip
     """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
     the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops.
-    any_hit and quadrics are constants at every call site (the compiler drops the unused code; quadrics = 0
-    skips quadric instances, which frees the registers the quadric code needs)."""
+    any_hit and general are constants at every call site (the compiler drops the unused code). general = 0
+    is for static triangle instances only: quadric instances are skipped and motion is ignored, which frees
+    the registers that code needs."""
     best_t = tmax
     best_slot = int(0)
     best_inst = int(-1)
@@ -166,12 +167,14 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
             code = -cur - 1
             for k in range(code >> 4, (code >> 4) + (code & 15)):
                 inst = accel.tlas_order[k]
-                xf = instance_from_world(accel, inst, time)
+                xf = accel.inst_from_world[inst]
+                if general == 1:
+                    xf = instance_from_world(accel, inst, time)
                 io = wp.transform_point(xf, o)
                 idir = wp.transform_vector(xf, d)
                 geom = accel.inst_geom[inst]
                 if accel.inst_kind[inst] == KIND_QUADRIC:
-                    if quadrics == 0:
+                    if general == 0:
                         continue
                     r = intersect_quadric(accel.quad_kind[geom], accel.quad_params, geom, io, idir, tmin, best_t)
                     if r[0] >= 0.0 and r[0] < best_t:
@@ -257,12 +260,12 @@ def trace_shadow(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float,
 
 @wp.func
 def trace_closest_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
-    """trace_closest for scenes without quadric instances (Accel.has_quadrics False): same answers, fewer
-    registers (faster on the GPU). Quadric instances, if any, are ignored."""
+    """trace_closest for scenes whose instances are all static meshes (Accel.triangles_only): same answers,
+    fewer registers (faster on the GPU). Quadric instances are ignored and moving ones are not moved."""
     return traverse(accel, o, d, tmin, tmax, time, 0, 0)
 
 
 @wp.func
 def trace_shadow_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
-    """trace_shadow for scenes without quadric instances (see trace_closest_triangles)."""
+    """trace_shadow for scenes whose instances are all static meshes (see trace_closest_triangles)."""
     return traverse(accel, o, d, tmin, tmax, time, 1, 0).hit

@@ -154,7 +154,8 @@ def _default_quadric_bounds(kind, params):
 class Accel:
     """Built acceleration structure: device arrays (kept alive here), the device struct and statistics."""
 
-    def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances, n_quadric_instances=0):
+    def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances, n_quadric_instances=0,
+                 n_motion_instances=0):  # fmt: skip
         self.device = device
         self._struct = struct
         self.blas_tree = blas_tree
@@ -162,6 +163,7 @@ class Accel:
         self.n_meshes = n_meshes
         self.n_instances = n_instances
         self.n_quadric_instances = n_quadric_instances
+        self.n_motion_instances = n_motion_instances
         self._stats = None
 
     def device_struct(self):
@@ -169,9 +171,14 @@ class Accel:
 
     @property
     def has_quadrics(self):
-        """True if any instance is a quadric: then trace_closest / trace_shadow are needed; otherwise the
-        cheaper trace_closest_triangles / trace_shadow_triangles give the same answers."""
+        """True if any instance is a quadric."""
         return bool(self.n_quadric_instances)
+
+    @property
+    def triangles_only(self):
+        """True if every instance is a static mesh: then the cheaper trace_closest_triangles /
+        trace_shadow_triangles give the same answers as trace_closest / trace_shadow."""
+        return not self.n_quadric_instances and not self.n_motion_instances
 
     def stats(self):
         """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""
@@ -368,4 +375,5 @@ def _finish(device, blas, meshes, quadrics, instances):
     s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
     s.quad_params = wp.array(params, dtype=float, device=device)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
-    return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances))
+    return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances),
+                 sum(i.world_from_instance_end is not None for i in instances))  # fmt: skip

@@ -129,3 +129,10 @@ def test_instance_of_missing_geometry_is_an_error():
         build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(3, np.eye(4))])
     with pytest.raises(ValueError, match="quadric 0"):
         build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4), KIND_QUADRIC)])
+
+
+def test_triangles_only_flag():
+    pos, idx = blob(5, 7)
+    static = build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4)), InstanceInput(0, translation([3, 0, 0]))])
+    moving = build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4), world_from_instance_end=translation([1, 0, 0]))])
+    assert static.triangles_only and not moving.triangles_only and not moving.has_quadrics

@@ -169,7 +169,7 @@ def test_triangle_only_variants_agree(device):
     tris = random_soup(500, 10)
     o, d = random_rays(800, 11)
     accel = soup_accel(tris, device)
-    assert not accel.has_quadrics
+    assert accel.triangles_only and not accel.has_quadrics
     n = len(o)
     args = [accel.device_struct(), wp.array(o, dtype=wp.vec3, device=device), wp.array(d, dtype=wp.vec3, device=device),
             wp.zeros(n, dtype=float, device=device), wp.full(n, 2.0, dtype=float, device=device),
