@@ -13,7 +13,7 @@ import time
 import numpy as np
 import warp as wp
 
-wp.config.quiet = True  # keep stdout to the results (--json lines)
+wp.config.log_level = wp.LOG_WARNING  # keep stdout to the results (--json lines)
 wp.set_module_options({"enable_backward": False})
 
 
