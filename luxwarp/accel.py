@@ -287,32 +287,40 @@ def _default_instances(meshes, quadrics):
 
 
 def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
-    """Per instance: matrices, motion records and world boxes (numpy)."""
+    """Per instance: matrices, motion records and world boxes (numpy; static instances vectorised)."""
     n = len(instances)
-    inv = np.tile(np.eye(4, dtype=np.float32), (max(n, 1), 1, 1))
+    inv = np.tile(np.eye(4), (max(n, 1), 1, 1))
     fwd = inv.copy()
     motion = np.full(max(n, 1), -1, np.int32)
     m_time, m_tr, m_rot, m_sc = [], [], [], []
-    lows = np.zeros((max(n, 1), 3))
-    highs = np.zeros((max(n, 1), 3))
+    kinds = np.array([i.kind for i in instances] or [KIND_MESH])
+    geoms = np.array([i.geom for i in instances] or [0])
+    lo = np.where((kinds == KIND_MESH)[:, None], blas_lo[np.minimum(geoms, len(blas_lo) - 1)],
+                  quad_lo[np.minimum(geoms, len(quad_lo) - 1)])  # fmt: skip
+    hi = np.where((kinds == KIND_MESH)[:, None], blas_hi[np.minimum(geoms, len(blas_hi) - 1)],
+                  quad_hi[np.minimum(geoms, len(quad_hi) - 1)])  # fmt: skip
+    empty = ~np.all(lo <= hi, axis=1)  # empty mesh: a point box, never entered (its root is empty)
+    lo[empty] = hi[empty] = 0.0
+    static = np.array([i.world_from_instance_end is None for i in instances] or [True])
+    if n:
+        fwd[:n] = np.stack([np.asarray(i.world_from_instance, np.float64) for i in instances])
+        inv[:n][static[:n]] = np.linalg.inv(fwd[:n][static[:n]])
+    c, e = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    wc = np.einsum("nij,nj->ni", fwd[:, :3, :3], c) + fwd[:, :3, 3]
+    we = np.einsum("nij,nj->ni", np.abs(fwd[:, :3, :3]), e)
+    lows, highs = wc - we, wc + we
     for i, inst in enumerate(instances):
-        lo, hi = (blas_lo[inst.geom], blas_hi[inst.geom]) if inst.kind == KIND_MESH else (quad_lo[inst.geom], quad_hi[inst.geom])
-        if not np.all(lo <= hi):  # empty mesh: a point box, never entered (its root is empty)
-            lo = hi = np.zeros(3)
-        m0 = np.asarray(inst.world_from_instance, np.float64)
-        if inst.world_from_instance_end is None:
-            fwd[i] = m0
-            inv[i] = np.linalg.inv(m0)
-            lows[i], highs[i] = transform_box(m0, lo, hi)
+        if static[i]:
             continue
+        inv[i] = np.eye(4)  # placeholder: moving instances are interpolated on the device
         motion[i] = len(m_time)
         m_time.append((inst.time0, inst.time1))
-        for m in (m0, inst.world_from_instance_end):
+        for m in (inst.world_from_instance, inst.world_from_instance_end):
             t, q, s = decompose(m)
             m_tr.append(t)
             m_rot.append(q)
             m_sc.append(s)
-        lows[i], highs[i] = motion_box(inst, lo, hi)
+        lows[i], highs[i] = motion_box(inst, lo[i], hi[i])
     motion_arrays = (np.asarray(m_time or [(0, 1)], np.float32), np.asarray(m_tr or [(0, 0, 0)] * 2, np.float32),
                      np.asarray(m_rot or [(0, 0, 0, 1)] * 2, np.float32), np.asarray(m_sc or [(1, 1, 1)] * 2, np.float32))
     return fwd, inv, motion, motion_arrays, lows[:n], highs[:n]
