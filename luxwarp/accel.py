@@ -206,6 +206,10 @@ class Accel:
         """SAH cost (traversal 1, intersection 1) of one mesh's tree."""
         return self.stats()["blas_sah"][mesh]
 
+    def rebuild(self, meshes, quadrics=None, instances=None, **options):
+        """A new Accel for changed geometry or transforms on the same device (full build; no refit)."""
+        return build_accel(self.device, meshes, quadrics, instances, **options)
+
     def overflow_count(self):
         """Traversals stopped by a full stack (0 by construction; nonzero would be a bug)."""
         return int(self._struct.overflow.numpy()[0])

@@ -136,3 +136,12 @@ def test_triangles_only_flag():
     static = build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4)), InstanceInput(0, translation([3, 0, 0]))])
     moving = build_accel("cpu", [MeshInput(pos, idx)], instances=[InstanceInput(0, np.eye(4), world_from_instance_end=translation([1, 0, 0]))])
     assert static.triangles_only and not moving.triangles_only and not moving.has_quadrics
+
+
+def test_rebuild_moves_geometry(device):
+    pos, idx = blob(40, 8)
+    a = build_accel(device, [MeshInput(pos, idx)])
+    b = a.rebuild([MeshInput(transformed(pos, translation([0, 0, 10])), idx)])
+    o, d = np.array([[0, 0, 30]], np.float32), np.array([[0, 0, -1]], np.float32)
+    ha, hb = trace(a, o, d, device), trace(b, o, d, device)
+    assert ha["hit"][0] == 1 and hb["hit"][0] == 1 and hb["t"][0] == pytest.approx(ha["t"][0] - 10.0, abs=1e-4)
