@@ -142,6 +142,7 @@ def test_rebuild_moves_geometry(device):
     pos, idx = blob(40, 8)
     a = build_accel(device, [MeshInput(pos, idx)])
     b = a.rebuild([MeshInput(transformed(pos, translation([0, 0, 10])), idx)])
-    o, d = np.array([[0, 0, 30]], np.float32), np.array([[0, 0, -1]], np.float32)
+    c = pos[idx[0]].astype(np.float64).mean(0)
+    o, d = np.array([c + [0, 0, 30]], np.float32), np.array([[0, 0, -1]], np.float32)
     ha, hb = trace(a, o, d, device), trace(b, o, d, device)
     assert ha["hit"][0] == 1 and hb["hit"][0] == 1 and hb["t"][0] == pytest.approx(ha["t"][0] - 10.0, abs=1e-4)
