@@ -136,6 +136,24 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, order, roots, None, None, n, n - 1)
 
 
+def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,
+                   costs, bound, device):  # fmt: skip
+    """The three kernels of a PLOC round, recorded once per buffer parity and replayed (cheap launches)."""
+    node_lo, node_hi, node_cost, node_count, node_seg = node_arrays[:5]
+    out = []
+    for p in range(2):
+        cur, nxt, st, st_next = clusters[p], clusters[1 - p], states[p], states[1 - p]
+        find = wp.launch(bvh_ploc.find_nearest, bound, inputs=[cur, st, radius, node_lo, node_hi, node_seg],
+                         outputs=[nn], device=device, record_cmd=True)  # fmt: skip
+        mark = wp.launch(bvh_ploc.mark_merges, bound, inputs=[nn, st], outputs=[merge_flag, keep_flag], device=device,
+                         record_cmd=True)  # fmt: skip
+        merge = wp.launch(bvh_ploc.merge_and_compact, bound,
+                          inputs=[cur, nn, merge_flag, keep_flag, keep_scan, st, 0, n, *costs],
+                          outputs=[*node_arrays, nxt, st_next, round_info], device=device, record_cmd=True)  # fmt: skip
+        out.append((find, mark, merge))
+    return out
+
+
 def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases=None):
     """PLOC rounds (a host read-back every few rounds only), then top-down slot offsets and the layout."""
     total = 2 * n - 1
@@ -152,22 +170,27 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
     round_info = wp.zeros(MAX_PLOC_ROUNDS + TAIL_CLUSTERS + SYNC_EVERY, dtype=wp.vec2i, device=device)
     wp.launch(bvh_ploc.init_leaves, n, inputs=[order, lower, upper, seg, costs[1]],
               outputs=[node_lo, node_hi, node_cost, node_count, node_seg, clusters[0]], device=device)  # fmt: skip
+    node_arrays = [node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse]
     bound, n_rounds, done = n, 0, False  # bound: host-side upper bound of the live clusters (launch size)
+    launches = _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays,
+                              radius, n, costs, bound, device)  # fmt: skip
+    scan_in, scan_out = keep_flag[:bound], keep_scan[:bound]
     while bound > TAIL_CLUSTERS and not done:
-        cur, nxt = clusters[n_rounds % 2], clusters[(n_rounds + 1) % 2]
-        state, state_next = states[n_rounds % 2], states[(n_rounds + 1) % 2]
-        wp.launch(bvh_ploc.find_nearest, bound, inputs=[cur, state, radius, node_lo, node_hi, node_seg],
-                  outputs=[nn], device=device)  # fmt: skip
-        wp.launch(bvh_ploc.mark_merges, bound, inputs=[nn, state], outputs=[merge_flag, keep_flag], device=device)
-        wp.utils.array_scan(keep_flag[:bound], keep_scan[:bound], inclusive=False)
-        wp.launch(bvh_ploc.merge_and_compact, bound,
-                  inputs=[cur, nn, merge_flag, keep_flag, keep_scan, state, n_rounds, n, *costs],
-                  outputs=[node_lo, node_hi, node_cost, node_count, node_seg, node_child, node_collapse, nxt,
-                           state_next, round_info], device=device)  # fmt: skip
+        find, mark, merge = launches[n_rounds % 2]
+        find.launch()
+        mark.launch()
+        wp.utils.array_scan(scan_in, scan_out, inclusive=False)
+        merge.set_param_at_index(6, n_rounds)
+        merge.launch()
         n_rounds += 1
         if n_rounds % SYNC_EVERY == 0:
-            n_cur, _, merges, _, _ = (int(v) for v in state_next.numpy())
-            bound = max(n_cur, 1)
+            n_cur, _, merges, _, _ = (int(v) for v in states[n_rounds % 2].numpy())
+            if n_cur != bound:
+                bound = max(n_cur, 1)
+                for rec in launches:
+                    for launch in rec:
+                        launch.set_dim(bound)
+                scan_in, scan_out = keep_flag[:bound], keep_scan[:bound]
             done = merges == 0  # only whole segments are left (more segments than TAIL_CLUSTERS)
             if n_rounds >= MAX_PLOC_ROUNDS:  # stalled (pathological input): the caller uses LBVH
                 return None, 1 << 30
