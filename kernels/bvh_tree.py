@@ -213,9 +213,12 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
     if phases:
         phases.mark(f"ploc {n_rounds} rounds + tail")
     roots_list = cur
+    place = wp.launch(bvh_ploc.assign_offsets, 1, inputs=[0, n, node_child, node_count],
+                      outputs=[node_offset, node_depth, max_depth], device=device, record_cmd=True)  # fmt: skip
     for first, count in reversed(rounds):
-        wp.launch(bvh_ploc.assign_offsets, count, inputs=[first, n, node_child, node_count],
-                  outputs=[node_offset, node_depth, max_depth], device=device)  # fmt: skip
+        place.set_param_at_index(0, first)
+        place.set_dim(count)
+        place.launch()
     m = max(created, 1)
     nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     if created:
