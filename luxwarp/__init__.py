@@ -23,3 +23,17 @@ def __getattr__(name):
         module, attr = _LAZY[name]
         return getattr(importlib.import_module(module), attr)
     raise AttributeError(f"module 'luxwarp' has no attribute {name!r}")
+
+
+def _map_kernels_in_a_source_checkout():
+    """kernels/ sits beside this package in the repository; an install maps it to
+    luxwarp.kernels (setup.py). Run from a plain checkout (PYTHONPATH=repo), the
+    subpackage is found through the repository root as an extra search path."""
+    import os
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    if os.path.isfile(os.path.join(root, "kernels", "__init__.py")) and root not in __path__:
+        __path__.append(root)
+
+
+_map_kernels_in_a_source_checkout()
