@@ -166,6 +166,8 @@ def _render(worlds, args, diagnostics) -> int:
     except ImportError as exc:
         print(f"luxwarp: error: rendering is not available ({exc}); use --check", file=sys.stderr)
         return 1
+    # render-time diagnostics are printed as they are recorded, not after the render
+    diagnostics.listener = lambda d: report([d], args.quiet)
     for desc in worlds:
         count = len(diagnostics.items)
         try:
@@ -173,11 +175,10 @@ def _render(worlds, args, diagnostics) -> int:
                    resolution=args.resolution, device=args.device, seed=args.seed,
                    threads=args.threads, quiet=args.quiet, verbose=args.verbose, diagnostics=diagnostics)
         except SceneError as exc:
-            report(exc.diagnostics[count:] if exc.diagnostics[:count] == diagnostics.items[:count]
+            printed = len(diagnostics.items)
+            report(exc.diagnostics[printed:] if exc.diagnostics[:printed] == diagnostics.items[:printed]
                    else exc.diagnostics, args.quiet)
             return 1
-        new = diagnostics.items[count:]
-        report(new, args.quiet)
-        if any(d.severity == "error" for d in new):  # e.g. a shape that could not be built
+        if any(d.severity == "error" for d in diagnostics.items[count:]):  # e.g. a shape not built
             return 1
     return 0

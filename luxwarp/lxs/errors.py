@@ -54,12 +54,20 @@ class Diagnostics:
     max_errors: int = 100
     items: list[Diagnostic] = field(default_factory=list)
     _seen_once: set = field(default_factory=set)
+    # Called with each diagnostic as it is recorded (the CLI prints render-time
+    # warnings as they happen rather than after a long render); None: collect only.
+    listener: object = None
+
+    def add(self, diagnostic: Diagnostic) -> None:
+        self.items.append(diagnostic)
+        if self.listener is not None:
+            self.listener(diagnostic)
 
     def error(self, loc: FileLoc | None, message: str) -> None:
-        self.items.append(Diagnostic("error", loc, message))
+        self.add(Diagnostic("error", loc, message))
 
     def warning(self, loc: FileLoc | None, message: str) -> None:
-        self.items.append(Diagnostic("warning", loc, message))
+        self.add(Diagnostic("warning", loc, message))
 
     def warn_once(self, key, loc: FileLoc | None, message: str) -> None:
         """A warning issued at most once per `key` (e.g. one per substituted type)."""

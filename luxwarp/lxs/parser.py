@@ -165,7 +165,7 @@ class Parser:
     def parse(self) -> None:
         while self.tok.kind is not EOF:
             if self.diagnostics.too_many():
-                self.diagnostics.items.append(Diagnostic("note", self.tok.loc, "too many errors; "
+                self.diagnostics.add(Diagnostic("note", self.tok.loc, "too many errors; "
                                                          "the rest of the scene is not read"))
                 return
             tok = self.advance()

@@ -154,7 +154,8 @@ def _check_by_geometry(shape, desc, diagnostics):
     except Exception as exc:  # noqa: BLE001 - a geometry bug must not become a traceback here
         diagnostics.error(shape.loc, f'Shape "{shape.type}" cannot be built: {type(exc).__name__}: {exc}')
         return
-    diagnostics.items.extend(scratch.errors)
+    for d in scratch.errors:
+        diagnostics.add(d)
 
 
 def _check_heightfield(shape, desc, diagnostics):
