@@ -8,12 +8,14 @@ over the whole footprint, positions quantised to 1/res pixel, fact sheet §4.3).
 film_splat / film_splat_filtered: the per-screen buffer (light tracing, MLT),
 read out as sum * pixels / samples. Rejection on the device: non-finite
 (any of X, Y, Z; 0.8 checks Y only) or negative Y/alpha/weight, and the
-max-luminance warm-up rule (§4.5) or, with outlierrejection_k > 0, the density
-test (rejected points kept per cell in a fixed number of slots: once a cell's
-slots are full, later rejected points are not remembered). That state is shared
-by all device films of one Film on a device (Warp's CPU atomics are plain adds,
-so concurrent CPU threads may lose the odd update). Depth: the unweighted mean
-z of the samples whose footprint covers a pixel.
+max-luminance warm-up rule (§4.5; the host launches the first reject_warmup
+contributions with reject_warmup_done = 0, which only raise the max, the rest
+with 1, which compare with the frozen max: deterministic on any device) or, with
+outlierrejection_k > 0, the density test (rejected points kept per cell in a
+fixed number of slots: once a cell's slots are full, later rejected points are
+not remembered). That state is shared by all device films of one Film on a
+device (Warp's CPU atomics are plain adds, so concurrent CPU threads may lose the
+odd update). Depth: the unweighted mean z of the samples whose footprint covers a pixel.
 """
 
 import warp as wp
@@ -49,9 +51,9 @@ class FilmDevice:
     use_zbuf: int
     premultiply_alpha: int
     reject_mode: int
-    reject_warmup: int  # contributions watched before the max-Y rule starts
-    reject_count: wp.array(dtype=int)  # contributions seen so far (shared by a Film's device films)
-    reject_max_y: wp.array(dtype=float)  # brightest Y seen during the warm-up
+    reject_warmup: int  # contributions watched before the max-Y rule starts (the host counts them)
+    reject_warmup_done: int  # set by the host per launch: 0 = warm-up launch, 1 = max-Y rule on
+    reject_max_y: wp.array(dtype=float)  # brightest Y seen during the warm-up (frozen once done)
     # outlierrejection_k > 0: rejected points (X', Y', ln(1 + Y)) per cell of 2w x 2w pixels
     outlier_k: int
     outlier_points: wp.array3d(dtype=wp.vec3)  # [cell row, cell col, slot]
@@ -125,11 +127,12 @@ def film_accept(film: FilmDevice, x: float, y: float, xyz: wp.vec3, alpha: float
     if lum < 0.0 or alpha < 0.0 or weight < 0.0:
         return 0
     if film.reject_mode == REJECT_WARMUP_MAX_Y:
-        if film.reject_count[0] < film.reject_warmup:
-            seen = wp.atomic_add(film.reject_count, 0, 1)
-            if seen < film.reject_warmup:
+        if film.reject_warmup_done == 0:
+            # a max is order independent: the same warm-up set gives the same max however
+            # it is spread over threads; the read first skips most atomics (no hot address)
+            if lum > film.reject_max_y[0]:
                 wp.atomic_max(film.reject_max_y, 0, lum)
-                return 1
+            return 1
         if lum > film.reject_max_y[0]:
             return 0
     elif film.reject_mode == REJECT_OUTLIERS:

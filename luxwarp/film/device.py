@@ -27,12 +27,13 @@ def outlier_grid(film):
 
 def _shared_reject_state(film, device, wp):
     """Rejection state shared by every device film of `film` on one device, so that
-    threads together see one warm-up (reject_warmup x samplesPerPass contributions)
-    and one store of rejected outliers, as 0.8's single film does."""
+    threads together see one warm-up max (of reject_warmup x samplesPerPass
+    contributions, counted on the host: see set_warmup_done) and one store of
+    rejected outliers, as 0.8's single film does."""
     state = film._reject_state.get(str(device))
     if state is None:
         rows, cols, slots = outlier_grid(film)
-        state = (wp.zeros(1, dtype=wp.int32, device=device), wp.zeros(1, dtype=wp.float32, device=device),
+        state = (wp.zeros(1, dtype=wp.float32, device=device),
                  wp.zeros((rows, cols, slots), dtype=wp.vec3, device=device),
                  wp.zeros((rows, cols), dtype=wp.int32, device=device))
         film._reject_state[str(device)] = state
@@ -67,11 +68,20 @@ def make_device_film(film, device="cpu"):
     k = film.outlier_k()
     d.reject_mode = REJECT_OUTLIERS if k > 0 else (REJECT_WARMUP_MAX_Y if warmup > 0 else REJECT_NONE)
     d.reject_warmup = warmup
-    d.reject_count, d.reject_max_y, d.outlier_points, d.outlier_count = _shared_reject_state(film, device, wp)
+    d.reject_warmup_done = 0  # the launcher sets 1 after the first `warmup` contributions
+    d.reject_max_y, d.outlier_points, d.outlier_count = _shared_reject_state(film, device, wp)
     d.outlier_k = k
     d.outlier_half_w, d.outlier_half_h = float(table.wx), float(table.wy)
     d.outlier_inv_cell_w, d.outlier_inv_cell_h = 1.0 / (2.0 * table.wx), 1.0 / (2.0 * table.wy)
     return d
+
+
+def set_warmup_done(d, done: bool):
+    """Mark a device film's following launches as after (True) or within (False) the
+    max-Y warm-up. The host, which knows how many contributions each launch makes,
+    decides; the device never counts (a counter bumped by every GPU thread made the
+    warm-up set depend on scheduling)."""
+    d.reject_warmup_done = 1 if done else 0
 
 
 def read_device_film(d, use_zbuf=True):

@@ -53,7 +53,7 @@ class Film:
         self.samples_per_pass = (x1 - x0) * (y1 - y0)
         self.use_zbuf = bool(settings.write_exr_ZBuf or settings.write_png_ZBuf or settings.write_tga_ZBuf)
         self._device_films = []  # (device name, FilmDevice)
-        self._reject_state = {}  # device name -> (count array, max-Y array)
+        self._reject_state = {}  # device name -> (max-Y array, outlier points, outlier counts)
         self.created = time.time()
         self.last_image_write = self.created
         self.last_flm_write = self.created

@@ -194,20 +194,33 @@ class DeviceScene:
         """A device film for one worker. Each gets its OWN max-Y warm-up state watching
         1/n_workers of the warm-up: one shared counter, atomically bumped by every sample
         of every cpu thread, serialised the threads (2 threads ran no faster than 1) and
-        made the warm-up set depend on thread timing (a fixed seed must fix the image)."""
+        made the warm-up set depend on thread timing (a fixed seed must fix the image).
+        The warm-up is counted here on the host, in whole samples (a sample's light-group
+        contributions stay together): launch() runs the worker's first warm-up samples
+        with the film's reject_warmup_done = 0, the rest with 1."""
         import math
 
         import warp as wp
 
         df = self.film.device_film(self.device)
         if n_workers > 1 and df.reject_warmup > 0:
-            df.reject_count = wp.zeros(1, dtype=wp.int32, device=self.device)
             df.reject_max_y = wp.zeros(1, dtype=wp.float32, device=self.device)
             df.reject_warmup = int(math.ceil(df.reject_warmup / n_workers))
-        return WorkerFilm(df)
+        warmup = 0
+        if df.reject_warmup > 0 and df.reject_mode == 1:  # kernels.film.REJECT_WARMUP_MAX_Y
+            per_sample = getattr(self.renderer, "contributions_per_sample", lambda: 1)()
+            warmup = -(-int(df.reject_warmup) // max(1, int(per_sample)))
+        df.reject_warmup_done = 0 if warmup > 0 else 1
+        return WorkerFilm(df, warmup_left=warmup)
 
     def launch(self, worker_film, sample_start: int, nspp: int):
-        self.renderer.launch(worker_film.device, int(sample_start), int(nspp))
+        if worker_film.warmup_left > 0:
+            per_spp = self.renderer.samples_per_launch_pass()
+            w = min(worker_film.warmup_left, per_spp * int(nspp))
+            self.renderer.launch(worker_film.device, int(sample_start), int(nspp), warmup_samples=w)
+            worker_film.warmup_left -= w
+        else:
+            self.renderer.launch(worker_film.device, int(sample_start), int(nspp))
         worker_film.pending += int(nspp) * self.samples_per_pass
         if not self.device.startswith("cpu"):
             _throttle(worker_film, self.device)
@@ -227,6 +240,7 @@ class DeviceScene:
 class WorkerFilm:
     device: object  # kernels.film.FilmDevice of one worker thread
     pending: int = 0  # samples rendered since the last merge
+    warmup_left: int = 0  # samples of this worker's max-Y warm-up not launched yet
     inflight: object = None  # GPU: event recorded after the previous launch
 
 

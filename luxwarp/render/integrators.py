@@ -119,25 +119,53 @@ def integrator_params(settings: IntegratorSettings, shading, extent, sample_star
 
 
 def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp, device, order=None,
-                      extent=None):
+                      extent=None, warmup_samples=0):
     """Render samples sample_start .. sample_start + spp - 1 of every pixel of the
     sample extent into the FilmDevice `film`.
 
     scene: ShadingScene (+ .accel, the device Accel struct); camera: CameraParams;
     sampler: SamplerParams; order: wp.array of extent pixel indices (default: all,
-    row-major); extent: (x0, x1, y0, y1), default scene.extent."""
-    import warp as wp
+    row-major); extent: (x0, x1, y0, y1), default scene.extent.
 
-    from luxwarp.kernels.integrators.direct import render_direct
-    from luxwarp.kernels.integrators.path import render_path
+    warmup_samples: the first that many samples of this launch in PASS order (sample
+    index first, then the visit order, as 0.8's passes) belong to the film's max-Y
+    warm-up. They run as their own launches with film.reject_warmup_done = 0 and the
+    rest with 1, so the warm-up set depends neither on thread timing nor on how the
+    samples were cut into launches (the kernels' own order is pixel-major)."""
+    import warp as wp
 
     extent = extent if extent is not None else scene.extent
     if order is None:
         x0, x1, y0, y1 = (int(v) for v in extent)
         order = wp.array(np.arange((x1 - x0) * (y1 - y0), dtype=np.int32), dtype=int, device=device)
-    if int(spp) <= 0 or order.shape[0] == 0:
+    spp, start, pixels = int(spp), int(sample_start), order.shape[0]
+    if spp <= 0 or pixels == 0:
         return
-    count = order.shape[0] * int(spp)
+    w = min(max(int(warmup_samples), 0), pixels * spp)
+    full, part = divmod(w, pixels)  # whole warm-up passes, then `part` pixels of the next
+    go = lambda s, n, o, done: _launch(settings, scene, camera, sampler, film, s, n, device, o,  # noqa: E731
+                                       extent, done)
+    if full:
+        go(start, full, order, 0)
+    if part:
+        go(start + full, 1, order[:part], 0)
+        go(start + full, 1, order[part:], 1)
+        full += 1
+    if full < spp:  # no warm-up in this launch: the flag stays as the host set it
+        go(start + full, spp - full, order, 1 if w else None)
+
+
+def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, order, extent, done):
+    """One kernel launch of (order x spp) samples with film.reject_warmup_done = done
+    (None: as it is; the struct is copied at launch, so changing it afterwards is safe)."""
+    import warp as wp
+
+    from luxwarp.kernels.integrators.direct import render_direct
+    from luxwarp.kernels.integrators.path import render_path
+
+    if done is not None:
+        film.reject_warmup_done = int(done)
+    count = order.shape[0] * spp
     per_thread = CPU_SAMPLES_PER_THREAD if wp.get_device(device).is_cpu else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
     kernel = render_direct if settings.type == "directlighting" else render_path
@@ -146,8 +174,16 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
                       camera, sampler, film, order, ip], device=device)
 
 
+def contributions_per_sample(scene) -> int:
+    """Film contributions one eye sample makes: one per light group (kernels deposit)."""
+    from luxwarp.kernels.integrators import MAX_GROUPS
+
+    return max(1, min(len(scene.groups), int(MAX_GROUPS)))
+
+
 class IntegratorRenderer:
-    """The object compile.DeviceScene.renderer expects: launch(dev_film, start, nspp)."""
+    """The object compile.DeviceScene.renderer expects: launch(dev_film, start, nspp,
+    warmup_samples=0) and contributions_per_sample()."""
 
     def __init__(self, settings, shading_scene, accel_struct, camera, sampler, extent, device, order=None):
         self.settings, self.scene, self.device = settings, shading_scene, device
@@ -155,6 +191,18 @@ class IntegratorRenderer:
         self.scene.extent = tuple(int(v) for v in extent)
         self.camera, self.sampler, self.order = camera, sampler, order
 
-    def launch(self, dev_film, sample_start: int, nspp: int):
+    def samples_per_launch_pass(self) -> int:
+        """Samples one spp of a launch renders (pixels of the visit order)."""
+        return int(self.order.shape[0]) if self.order is not None else _extent_size(self.scene.extent)
+
+    def contributions_per_sample(self) -> int:
+        return contributions_per_sample(self.scene)
+
+    def launch(self, dev_film, sample_start: int, nspp: int, warmup_samples: int = 0):
         launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,
-                          sample_start, nspp, self.device, order=self.order)
+                          sample_start, nspp, self.device, order=self.order, warmup_samples=warmup_samples)
+
+
+def _extent_size(extent) -> int:
+    x0, x1, y0, y1 = (int(v) for v in extent)
+    return (x1 - x0) * (y1 - y0)

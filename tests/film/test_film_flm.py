@@ -11,6 +11,7 @@ import pytest
 
 from conftest import deposit
 from luxwarp.film import flm
+from luxwarp.film.device import set_warmup_done
 from luxwarp.lxs.errors import Diagnostics
 
 
@@ -136,8 +137,10 @@ def test_rejection_on_device(make_film, device):
     n = film.samples_per_pass
     assert film.reject_warmup_contributions() == n
     df = film.device_film(device)
+    assert df.reject_warmup_done == 0  # the host ends the warm-up (it counts contributions)
     cx, cy = np.full(n, 1.5), np.full(n, 1.5)
     deposit(df, device, cx, cy, np.array([0.0, 1.0, 0.0]))
+    set_warmup_done(df, True)
     deposit(df, device, [1.5, 1.5], [1.5, 1.5], np.array([0.0, 5.0, 0.0]))  # brighter: rejected
     deposit(df, device, [1.5], [1.5], np.array([0.0, 0.5, 0.0]))  # dimmer: kept
     bad = np.array([[np.nan, 1, 1], [1, -1, 1], [1, np.inf, 1]], float)
@@ -176,9 +179,11 @@ def test_threads_share_the_warmup(make_film, device):
     film = make_film({"xresolution": 2, "yresolution": 2, "reject_warmup": 1}, "box")
     n = film.samples_per_pass
     a, b = film.device_film(device), film.device_film(device)
-    assert a.reject_count.ptr == b.reject_count.ptr
+    assert a.reject_max_y.ptr == b.reject_max_y.ptr
     deposit(a, device, np.full(n - 1, 0.5), np.full(n - 1, 0.5), np.array([0.0, 1.0, 0.0]))
     deposit(b, device, [0.5], [0.5], np.array([0.0, 2.0, 0.0]))  # the last warm-up contribution
+    set_warmup_done(a, True)
+    set_warmup_done(b, True)
     deposit(b, device, [0.5], [0.5], np.array([0.0, 3.0, 0.0]))  # after: brighter than 2, dropped
     deposit(a, device, [0.5], [0.5], np.array([0.0, 1.5, 0.0]))  # kept
     film.accumulate_from_device()
