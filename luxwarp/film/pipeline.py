@@ -2,8 +2,10 @@
 in, linear/tone-mapped RGB and LDR [0, 1] RGB out (fact sheet §4.6-4.8, §7.6).
 
 Colour-space matrices come from colour-science (normalised primary matrix from
-the colorspace_* chromaticities, no chromatic adaptation); tone mappers use 0.8's
-formulas, with maxDisplayY = 100 where it appears.
+the colorspace_* chromaticities, no chromatic adaptation), cached per (primaries,
+white, colour-science version) in the user's cache dir as the CIE table is
+(importing colour costs ~1.3 s); tone mappers use 0.8's formulas, with
+maxDisplayY = 100 where it appears.
 """
 
 from __future__ import annotations
@@ -21,6 +23,42 @@ def colour_module():
     return colour
 
 
+def normalised_primary_matrix(primaries, white) -> np.ndarray:
+    """colour-science's normalised primary matrix (XYZ from linear RGB), read from the
+    user's cache when colour-science already computed it for these chromaticities."""
+    path = _npm_cache_path(primaries, white)
+    if path is not None:
+        try:
+            cached = np.load(path, allow_pickle=False)
+            if cached.shape == (3, 3) and np.all(np.isfinite(cached)):
+                return cached.astype(np.float64)
+        except (OSError, ValueError):
+            pass
+    m = np.asarray(colour_module().normalised_primary_matrix(primaries, white), dtype=np.float64)
+    if path is not None:
+        from luxwarp.data.spectra import _store
+
+        _store(path, m)
+    return m
+
+
+def _npm_cache_path(primaries, white):
+    """Next to spectra.py's CIE table (same dir, same colour-science version key);
+    the chromaticities' float64 bytes name the file. None without colour-science."""
+    import hashlib
+    import os
+
+    from luxwarp.data.spectra import _cmf_cache_path
+
+    cmf = _cmf_cache_path()
+    if cmf is None:
+        return None
+    version = os.path.basename(cmf).rsplit("_colour-", 1)[1][:-len(".npy")]
+    key = np.concatenate([np.asarray(primaries, np.float64).ravel(), np.asarray(white, np.float64).ravel()])
+    digest = hashlib.sha1(key.tobytes()).hexdigest()[:16]
+    return os.path.join(os.path.dirname(cmf), f"npm_{digest}_colour-{version}.npy")
+
+
 BRADFORD = np.array([[0.8951, 0.2664, -0.1614], [-0.7502, 1.7135, 0.0367], [0.0389, -0.0685, 1.0296]])
 # 0.8 uses this tabulated inverse, not the exact one (fact sheet §7.6)
 BRADFORD_INV = np.array([[0.9869929, -0.1470543, 0.1599627], [0.4323053, 0.5183603, 0.0492912],
@@ -34,10 +72,9 @@ class ColourSpace:
     """Output colour space from xy chromaticities of the primaries and the white."""
 
     def __init__(self, red, green, blue, white):
-        colour = colour_module()
         self.primaries = np.array([red, green, blue], dtype=np.float64)
         self.white = np.array(white, dtype=np.float64)
-        self.xyz_from_rgb = colour.normalised_primary_matrix(self.primaries, self.white)
+        self.xyz_from_rgb = normalised_primary_matrix(self.primaries, self.white)
         self.rgb_from_xyz = np.linalg.inv(self.xyz_from_rgb)
 
     @classmethod

@@ -210,3 +210,18 @@ def test_imaging_default_chain(cs):
     ldr = pl.to_ldr(rgb, s, cs)
     np.testing.assert_allclose(ldr, pl.apply_gamma(pl.limit(rgb, "lum", cs), 2.2))
     assert ldr.max() <= 1.0 + 1e-12
+
+
+def test_primary_matrix_cache_equals_colour_science(tmp_path, monkeypatch):
+    # the matrix is computed by colour-science once, then read from the user's cache dir
+    monkeypatch.setenv("LUXWARP_CACHE_DIR", str(tmp_path))
+    prim, white = np.array(DEFAULT_CS[:3], float), np.array(DEFAULT_CS[3], float)
+    expected = np.asarray(pl.colour_module().normalised_primary_matrix(prim, white))
+    first = pl.normalised_primary_matrix(prim, white)
+    files = list(tmp_path.glob("npm_*_colour-*.npy"))
+    assert len(files) == 1 and np.array_equal(np.load(files[0]), expected)
+    monkeypatch.setattr(pl, "colour_module", lambda: pytest.fail("colour imported on a cache hit"))
+    cached = pl.ColourSpace(*prim, white).xyz_from_rgb
+    assert np.array_equal(first, expected) and np.array_equal(cached, expected)  # bit for bit
+    other = pl._npm_cache_path(prim[[1, 0, 2]], white)
+    assert other != str(files[0])  # another colour space, another entry
