@@ -227,6 +227,16 @@ def bench_size(n_tris, device, args):
         entries.append((name, traced))
         keep.append(obj)  # keep the structures alive while their launches are timed
     rates = time_traces(entries, device, trace_rep)
+    if args.profile:  # one more luxwarp build with synchronised phase times (printed to stderr)
+        import contextlib
+        import sys
+
+        from luxwarp.kernels import bvh_tree
+
+        bvh_tree.PROFILE = True
+        with contextlib.redirect_stdout(sys.stderr):
+            build_accel_from_device(device, points, indices)
+        bvh_tree.PROFILE = False
     for row in rows:
         for kind in ("primary", "incoherent", "shadow"):
             row[f"{kind}_mrays_s"] = rates[(row["builder"], kind)]
@@ -247,6 +257,7 @@ def main():
     ap.add_argument("--random-rays", type=int, default=0, help="incoherent / shadow rays (default side^2)")
     ap.add_argument("--variants", nargs="*", default=[], help="extra luxwarp builds, each max_leaf:c_isect")
     ap.add_argument("--only-luxwarp", action="store_true", help="skip the wp.Mesh builders")
+    ap.add_argument("--profile", action="store_true", help="print luxwarp's build phases (stderr)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     wp.config.quiet = True
