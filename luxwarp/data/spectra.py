@@ -78,23 +78,11 @@ def spd_eval(values, lam) -> np.ndarray:
 
 @functools.lru_cache(maxsize=1)
 def cie_cmf_1nm() -> np.ndarray:
-    """CIE 1931 2-degree CMFs at 1 nm from 360 to 830 nm, (471, 3), from colour-science.
+    """CIE 1931 2-degree CMFs at 1 nm from 360 to 830 nm, (471, 3), from colour-science
+    (computed once, then read from the user's cache: see luxwarp.data.colour_cache)."""
+    from .colour_cache import cached_table
 
-    Importing colour-science costs ~1-2 s (it pulls in matplotlib through colour.plotting,
-    and any submodule import runs the package's __init__), so the sampled table is kept
-    in the user's cache directory, keyed by the colour-science version."""
-    path = _cmf_cache_path()
-    if path is not None:
-        try:
-            cached = np.load(path, allow_pickle=False)
-            if cached.shape == (CMF_COUNT, 3) and np.all(np.isfinite(cached)):
-                return cached.astype(np.float64)
-        except (OSError, ValueError):
-            pass
-    table = _cmf_from_colour()
-    if path is not None:
-        _store(path, table)
-    return table
+    return cached_table(CMF_CACHE_NAME, (CMF_COUNT, 3), _cmf_from_colour)
 
 
 def _cmf_from_colour() -> np.ndarray:
@@ -109,36 +97,7 @@ def _cmf_from_colour() -> np.ndarray:
     return np.asarray(cmfs.values, dtype=np.float64)
 
 
-def _cmf_cache_path():
-    """$LUXWARP_CACHE_DIR or $XDG_CACHE_HOME/luxwarp or ~/.cache/luxwarp; None without
-    colour-science's version (then the table is always computed)."""
-    import os
-    from importlib import metadata
-
-    try:
-        version = metadata.version("colour-science")
-    except metadata.PackageNotFoundError:
-        return None
-    base = os.environ.get("LUXWARP_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "luxwarp")
-    return os.path.join(base, f"cie1931_2deg_1nm_360_830_colour-{version}.npy")
-
-
-def _store(path, table):
-    """Write atomically (concurrent renders may race); a read-only cache is not an error."""
-    import os
-    import tempfile
-
-    try:
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix=".npy")
-        with os.fdopen(fd, "wb") as fh:
-            np.save(fh, table)
-        os.replace(tmp, path)
-    except OSError:
-        pass
-
-
+CMF_CACHE_NAME = "cie1931_2deg_1nm_360_830"
 CMF_START_NM = 360.0
 CMF_COUNT = 471
 

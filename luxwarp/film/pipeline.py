@@ -26,37 +26,13 @@ def colour_module():
 def normalised_primary_matrix(primaries, white) -> np.ndarray:
     """colour-science's normalised primary matrix (XYZ from linear RGB), read from the
     user's cache when colour-science already computed it for these chromaticities."""
-    path = _npm_cache_path(primaries, white)
-    if path is not None:
-        try:
-            cached = np.load(path, allow_pickle=False)
-            if cached.shape == (3, 3) and np.all(np.isfinite(cached)):
-                return cached.astype(np.float64)
-        except (OSError, ValueError):
-            pass
-    m = np.asarray(colour_module().normalised_primary_matrix(primaries, white), dtype=np.float64)
-    if path is not None:
-        from luxwarp.data.spectra import _store
-
-        _store(path, m)
-    return m
-
-
-def _npm_cache_path(primaries, white):
-    """Next to spectra.py's CIE table (same dir, same colour-science version key);
-    the chromaticities' float64 bytes name the file. None without colour-science."""
     import hashlib
-    import os
 
-    from luxwarp.data.spectra import _cmf_cache_path
+    from luxwarp.data.colour_cache import cached_table
 
-    cmf = _cmf_cache_path()
-    if cmf is None:
-        return None
-    version = os.path.basename(cmf).rsplit("_colour-", 1)[1][:-len(".npy")]
     key = np.concatenate([np.asarray(primaries, np.float64).ravel(), np.asarray(white, np.float64).ravel()])
-    digest = hashlib.sha1(key.tobytes()).hexdigest()[:16]
-    return os.path.join(os.path.dirname(cmf), f"npm_{digest}_colour-{version}.npy")
+    name = "npm_" + hashlib.sha1(key.tobytes()).hexdigest()[:16]
+    return cached_table(name, (3, 3), lambda: colour_module().normalised_primary_matrix(primaries, white))
 
 
 BRADFORD = np.array([[0.8951, 0.2664, -0.1614], [-0.7502, 1.7135, 0.0367], [0.0389, -0.0685, 1.0296]])

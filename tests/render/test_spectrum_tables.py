@@ -83,7 +83,9 @@ def test_cmf_cache_round_trip_and_corrupt_file(tmp_path, monkeypatch):
     S.cie_cmf_1nm.cache_clear()
     try:
         first = S.cie_cmf_1nm()  # computed and stored
-        path = S._cmf_cache_path()
+        from luxwarp.data.colour_cache import cache_path
+
+        path = cache_path(S.CMF_CACHE_NAME)
         assert path.startswith(str(tmp_path))
         S.cie_cmf_1nm.cache_clear()
         assert np.array_equal(S.cie_cmf_1nm(), first)  # read back
