@@ -220,8 +220,8 @@ def test_primary_matrix_cache_equals_colour_science(tmp_path, monkeypatch):
     first = pl.normalised_primary_matrix(prim, white)
     files = list(tmp_path.glob("npm_*_colour-*.npy"))
     assert len(files) == 1 and np.array_equal(np.load(files[0]), expected)
+    pl.normalised_primary_matrix(prim[[1, 0, 2]], white)
+    assert len(list(tmp_path.glob("npm_*_colour-*.npy"))) == 2  # another colour space, another entry
     monkeypatch.setattr(pl, "colour_module", lambda: pytest.fail("colour imported on a cache hit"))
     cached = pl.ColourSpace(*prim, white).xyz_from_rgb
     assert np.array_equal(first, expected) and np.array_equal(cached, expected)  # bit for bit
-    pl.normalised_primary_matrix(prim[[1, 0, 2]], white)
-    assert len(list(tmp_path.glob("npm_*_colour-*.npy"))) == 2  # another colour space, another entry
