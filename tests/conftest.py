@@ -1,6 +1,7 @@
 """Shared fixtures: the Warp devices every kernel test runs on (cpu always,
 cuda when present), the shared fact-sheet folder, and scene-writing helpers."""
 
+import csv
 import os
 import pathlib
 
@@ -9,6 +10,19 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
 SCENES_REAL = SHARED / "scenes-real"
+
+
+def real_scene_rows():
+    """The rows of ../shared/scenes-real/MANIFEST.tsv ([] when the folder is absent)."""
+    manifest = SCENES_REAL / "MANIFEST.tsv"
+    if not manifest.is_file():
+        return []
+    with open(manifest, newline="") as fh:
+        return list(csv.DictReader(fh, delimiter="\t"))
+
+
+def real_scene_main_file(row):
+    return SCENES_REAL / row["dir"] / row["main lxs (relative to dir)"]
 
 
 def _devices():

@@ -2,29 +2,14 @@
 complete scenes load with exit 0; scenes whose MANIFEST marks files missing fail
 with an error naming the missing file. In-process, to keep it to seconds."""
 
-import csv
-
 import pytest
 
 from luxwarp.cli import main
-from tests.conftest import SCENES_REAL
+from tests.conftest import real_scene_main_file as _main_file
+from tests.conftest import real_scene_rows
 
-MANIFEST = SCENES_REAL / "MANIFEST.tsv"
-
-
-def _rows():
-    if not MANIFEST.is_file():
-        return []
-    with open(MANIFEST, newline="") as f:
-        return list(csv.DictReader(f, delimiter="\t"))
-
-
-ROWS = _rows()
+ROWS = real_scene_rows()
 pytestmark = pytest.mark.skipif(not ROWS, reason="../shared/scenes-real is absent")
-
-
-def _main_file(row):
-    return SCENES_REAL / row["dir"] / row["main lxs (relative to dir)"]
 
 
 @pytest.mark.parametrize("row", [r for r in ROWS if r["complete"].startswith("yes")], ids=lambda r: r["dir"])

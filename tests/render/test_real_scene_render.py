@@ -4,25 +4,14 @@
 Skipped when the shared folder is absent; scenes with missing files are skipped."""
 
 import collections
-import csv
 import os
 
 import numpy as np
 import pytest
 
-from tests.conftest import SCENES_REAL
+from tests.conftest import real_scene_main_file, real_scene_rows
 
-MANIFEST = SCENES_REAL / "MANIFEST.tsv"
-
-
-def _rows():
-    if not MANIFEST.exists():
-        return []
-    with open(MANIFEST, newline="") as fh:
-        return list(csv.DictReader(fh, delimiter="\t"))
-
-
-ROWS = _rows()
+ROWS = real_scene_rows()
 
 
 @pytest.mark.skipif(not ROWS, reason="shared real scenes absent")
@@ -34,7 +23,7 @@ def test_real_scene_renders_with_one_warning_per_substitute(row, tmp_path):
 
     if not row["complete"].startswith("yes"):
         pytest.skip(f"scene incomplete: {row['complete'][:80]}")
-    path = SCENES_REAL / row["dir"] / row["main lxs (relative to dir)"]
+    path = real_scene_main_file(row)
     diagnostics = Diagnostics()
     desc = load_file(str(path), diagnostics)
     result = render_full(desc, output=str(tmp_path / "out"), resolution=(16, 16), spp=1, device="cpu",
