@@ -180,16 +180,19 @@ def safe_inverse(d: wp.vec3) -> wp.vec3:
 
 
 @wp.func
-def slab_entry(lo: wp.vec3, hi: wp.vec3, o_scaled: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> float:
+def slab_entry(lo: wp.vec3, hi: wp.vec3, o: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> float:
     """Entry distance of the ray into box [lo, hi], or FLT_BIG when it misses within [tmin, tmax].
-    o_scaled = o * inv_d (so each slab is one fused multiply-add)."""
-    tx0 = lo[0] * inv_d[0] - o_scaled[0]
-    tx1 = hi[0] * inv_d[0] - o_scaled[0]
-    ty0 = lo[1] * inv_d[1] - o_scaled[1]
-    ty1 = hi[1] * inv_d[1] - o_scaled[1]
-    tz0 = lo[2] * inv_d[2] - o_scaled[2]
-    tz1 = hi[2] * inv_d[2] - o_scaled[2]
+    Each slab distance is (plane - o) * inv_d: two roundings, so a relative error the exit widening
+    below covers. (The fused form plane * inv_d - o * inv_d is one instruction cheaper, but o * inv_d
+    is rounded at the size of |o / d|: for a ray nearly parallel to a slab that error is absolute and
+    large, and on CUDA it dropped rays aimed exactly at vertices on a leaf's box faces.)"""
+    tx0 = (lo[0] - o[0]) * inv_d[0]
+    tx1 = (hi[0] - o[0]) * inv_d[0]
+    ty0 = (lo[1] - o[1]) * inv_d[1]
+    ty1 = (hi[1] - o[1]) * inv_d[1]
+    tz0 = (lo[2] - o[2]) * inv_d[2]
+    tz1 = (hi[2] - o[2]) * inv_d[2]
     t_near = fmax(fmax(fmin(tx0, tx1), fmin(ty0, ty1)), fmax(fmin(tz0, tz1), tmin))
-    # 1 + 2 ulp widening of the exit keeps hits on box faces robust (Ize 2013)
-    t_far = fmin(fmin(fmax(tx0, tx1), fmax(ty0, ty1)), fmin(fmax(tz0, tz1), tmax)) * 1.00000024
+    # 1 + 2*gamma(3) widening of the exit keeps hits on box faces robust (Ize 2013)
+    t_far = fmin(fmin(fmax(tx0, tx1), fmax(ty0, ty1)), fmin(fmax(tz0, tz1), tmax)) * 1.0000004
     return wp.where(t_near <= t_far, t_near, FLT_BIG)

@@ -90,10 +90,10 @@ def xyz(v: wp.vec4) -> wp.vec3:
 
 
 @wp.func
-def child_entries(b0: wp.vec4, b1: wp.vec4, b2: wp.vec4, o_scaled: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> wp.vec2:
+def child_entries(b0: wp.vec4, b1: wp.vec4, b2: wp.vec4, o: wp.vec3, inv_d: wp.vec3, tmin: float, tmax: float) -> wp.vec2:
     """Entry distances into the two child boxes of a node (FLT_BIG = missed)."""
-    t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o_scaled, inv_d, tmin, tmax)
-    t1 = slab_entry(wp.vec3(b1[2], b1[3], b2[0]), wp.vec3(b2[1], b2[2], b2[3]), o_scaled, inv_d, tmin, tmax)
+    t0 = slab_entry(wp.vec3(b0[0], b0[1], b0[2]), wp.vec3(b0[3], b1[0], b1[1]), o, inv_d, tmin, tmax)
+    t1 = slab_entry(wp.vec3(b1[2], b1[3], b2[0]), wp.vec3(b2[1], b2[2], b2[3]), o, inv_d, tmin, tmax)
     return wp.vec2(t0, t1)
 
 
@@ -137,7 +137,6 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
     stack = new_stack()
     sp = int(0)
     inv_d = safe_inverse(d)
-    o_scaled = wp.cw_mul(o, inv_d)
     tlas_nodes = accel.tlas_nodes
     blas_nodes = accel.blas_nodes
     tri_verts = accel.tri_verts
@@ -145,7 +144,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
     while True:
         if cur >= 0:  # inner node of the instance tree
             te = child_entries(load_vec4(tlas_nodes, 4 * cur), load_vec4(tlas_nodes, 4 * cur + 1),
-                               load_vec4(tlas_nodes, 4 * cur + 2), o_scaled, inv_d, tmin, best_t)  # fmt: skip
+                               load_vec4(tlas_nodes, 4 * cur + 2), o, inv_d, tmin, best_t)  # fmt: skip
             ch = child_refs(load_vec4(tlas_nodes, 4 * cur + 3))
             if te[0] < FLT_BIG and te[1] < FLT_BIG:
                 if sp >= STACK_SIZE:
@@ -188,14 +187,13 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     continue
                 # triangle tree of this instance
                 i_inv = safe_inverse(idir)
-                i_os = wp.cw_mul(io, i_inv)
                 shear = make_ray_shear(io, idir)
                 sp_base = sp
                 bcur = accel.blas_root[geom]
                 while True:
                     if bcur >= 0:
                         te = child_entries(load_vec4(blas_nodes, 4 * bcur), load_vec4(blas_nodes, 4 * bcur + 1),
-                                           load_vec4(blas_nodes, 4 * bcur + 2), i_os, i_inv, tmin, best_t)  # fmt: skip
+                                           load_vec4(blas_nodes, 4 * bcur + 2), io, i_inv, tmin, best_t)  # fmt: skip
                         ch = child_refs(load_vec4(blas_nodes, 4 * bcur + 3))
                         if te[0] < FLT_BIG and te[1] < FLT_BIG:
                             if sp >= STACK_SIZE:

@@ -160,7 +160,9 @@ def test_cpu_and_cuda_agree():
     a = trace(soup_accel(tris, "cpu"), o, d, "cpu")
     b = trace(soup_accel(tris, "cuda:0"), o, d, "cuda:0")
     assert np.array_equal(a["hit"], b["hit"]) and np.array_equal(a["prim"], b["prim"])
-    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-6)
+    # CUDA contracts the shear's multiply-adds into FMAs (the CPU build does not), so t may
+    # differ in the last bits: 21 of 4000 rays differed by ~1e-6 relative on an H100
+    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-5)
 
 
 def test_triangle_only_variants_agree(device):
