@@ -161,8 +161,9 @@ def test_cpu_and_cuda_agree():
     b = trace(soup_accel(tris, "cuda:0"), o, d, "cuda:0")
     assert np.array_equal(a["hit"], b["hit"]) and np.array_equal(a["prim"], b["prim"])
     # CUDA contracts the shear's multiply-adds into FMAs (the CPU build does not), so t may
-    # differ in the last bits: 21 of 4000 rays differed by ~1e-6 relative on an H100
-    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-5)
+    # differ in the last bits: ~1e-6 relative on an H100, and for hits a few 1e-3 from the
+    # origin ~3e-8 absolute (float32 rounding at the scene's unit scale, not at t's)
+    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-5, atol=1e-7)
 
 
 def test_triangle_only_variants_agree(device):
