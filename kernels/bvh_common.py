@@ -196,3 +196,23 @@ def slab_entry(lo: wp.vec3, hi: wp.vec3, o: wp.vec3, inv_d: wp.vec3, tmin: float
     # 1 + 2*gamma(3) widening of the exit keeps hits on box faces robust (Ize 2013)
     t_far = fmin(fmin(fmax(tx0, tx1), fmax(ty0, ty1)), fmin(fmax(tz0, tz1), tmax)) * 1.0000004
     return wp.where(t_near <= t_far, t_near, FLT_BIG)
+
+
+@wp.func
+def box_area(lo: wp.vec3, hi: wp.vec3) -> float:
+    """Surface area of the box [lo, hi] (0 for an empty or inverted one)."""
+    e = wp.max(hi - lo, wp.vec3(0.0))
+    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+
+
+@wp.func
+def sah_collapse(area: float, count: int, cost0: float, cost1: float, c_trav: float, c_isect: float,
+                 max_leaf: int) -> wp.vec2:
+    """The SAH leaf-collapse decision for an inner node over two children: (area-weighted cost,
+    1.0 if the subtree becomes one leaf). Shared by the LBVH refit and PLOC's merges."""
+    split_cost = c_trav * area + cost0 + cost1
+    leaf_cost = c_isect * area * float(count)
+    if count <= max_leaf and leaf_cost <= split_cost:
+        return wp.vec2(leaf_cost, 1.0)
+    return wp.vec2(split_cost, 0.0)
+

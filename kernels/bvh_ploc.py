@@ -7,7 +7,7 @@ Node ids: 0..n-1 are the leaves (sorted slots), n + k is the k-th inner node cre
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import encode_ref, int_bits_as_float
+from luxwarp.kernels.bvh_common import box_area, encode_ref, int_bits_as_float, sah_collapse
 
 wp.set_module_options({"enable_backward": False})
 
@@ -38,8 +38,7 @@ def init_leaves(
     hi = prim_upper[p]
     node_lo[k] = lo
     node_hi[k] = hi
-    e = wp.max(hi - lo, wp.vec3(0.0))
-    node_cost[k] = c_isect * 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+    node_cost[k] = c_isect * box_area(lo, hi)
     node_count[k] = 1
     node_seg[k] = prim_seg[p]
     clusters[k] = k
@@ -120,23 +119,15 @@ def create_node(
     """Inner node `node` over clusters a, b: box, primitive count, and the SAH leaf-collapse decision."""
     lo = wp.min(node_lo[a], node_lo[b])
     hi = wp.max(node_hi[a], node_hi[b])
-    e = wp.max(hi - lo, wp.vec3(0.0))
-    area = 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
     count = node_count[a] + node_count[b]
-    split_cost = c_trav * area + node_cost[a] + node_cost[b]
-    leaf_cost = c_isect * area * float(count)
-    collapse = int(0)
-    cost = split_cost
-    if count <= max_leaf and leaf_cost <= split_cost:
-        collapse = 1
-        cost = leaf_cost
+    decision = sah_collapse(box_area(lo, hi), count, node_cost[a], node_cost[b], c_trav, c_isect, max_leaf)
     node_lo[node] = lo
     node_hi[node] = hi
-    node_cost[node] = cost
+    node_cost[node] = decision[0]
     node_count[node] = count
     node_seg[node] = node_seg[a]
     node_child[node - n_leaves] = wp.vec2i(a, b)
-    node_collapse[node - n_leaves] = collapse
+    node_collapse[node - n_leaves] = int(decision[1])
 
 
 @wp.kernel

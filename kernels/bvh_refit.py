@@ -6,15 +6,10 @@ in the parent, see bvh_common.py) and the segment roots in (ref, cnt) form.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import encode_ref, int_bits_as_float, load_float_coherent, load_vec3_coherent, memory_fence
+from luxwarp.kernels.bvh_common import (box_area, encode_ref, int_bits_as_float, load_float_coherent,
+                                        load_vec3_coherent, memory_fence, sah_collapse)  # fmt: skip
 
 wp.set_module_options({"enable_backward": False})
-
-
-@wp.func
-def box_area(lo: wp.vec3, hi: wp.vec3) -> float:
-    e = wp.max(hi - lo, wp.vec3(0.0))
-    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
 
 
 @wp.kernel
@@ -73,17 +68,11 @@ def propagate_bounds(
         area = box_area(lo, hi)
         r = node_range[node]
         count = r[1] - r[0] + 1
-        split_cost = c_trav * area + cost0 + cost1
-        leaf_cost = c_isect * area * float(count)
-        collapse = int(0)
-        cost = split_cost
-        if count <= max_leaf and leaf_cost <= split_cost:
-            collapse = 1
-            cost = leaf_cost
+        decision = sah_collapse(area, count, cost0, cost1, c_trav, c_isect, max_leaf)
         node_lo[node] = lo
         node_hi[node] = hi
-        node_cost[node] = cost
-        node_collapse[node] = collapse
+        node_cost[node] = decision[0]
+        node_collapse[node] = int(decision[1])
         node = node_parent[node]
 
 
