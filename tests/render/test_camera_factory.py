@@ -6,36 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from luxwarp.lxs.errors import Diagnostics, FileLoc
-from luxwarp.lxs.params import Param, ParamSet
+from luxwarp.lxs.errors import Diagnostics
 from luxwarp.render.camera import (apply_autofocus, autofocus_distance, autofocus_raster, decompose,
                                    default_screen_window, make_camera, pinhole_ray, wants_autofocus)
-from luxwarp.scene.description import Camera
-
-
-def look_at(eye, target, up):
-    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
-    d = (target - eye) / np.linalg.norm(target - eye)
-    r = np.cross(d, up)
-    r /= np.linalg.norm(r)
-    m = np.eye(4)
-    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, np.cross(r, d), d, eye
-    return m
-
-
-def camera(type_="perspective", world_from_camera=None, **params):
-    ps = ParamSet()
-    for name, value in params.items():
-        if isinstance(value, str):
-            ps.add(Param("string", name, [value], FileLoc("t")))
-        elif isinstance(value, bool):
-            ps.add(Param("bool", name, ["true" if value else "false"], FileLoc("t")))
-        elif isinstance(value, int):
-            ps.add(Param("integer", name, np.array([value], float), FileLoc("t")))
-        else:
-            ps.add(Param("float", name, np.atleast_1d(np.asarray(value, float)), FileLoc("t")))
-    return Camera("camera", type_, ps, FileLoc("t"), world_from_camera=np.eye(4) if world_from_camera is None
-                  else world_from_camera)
+from tests.camera_helpers import camera, look_at
 
 
 def test_default_screen_window_puts_the_shorter_side_on_unit_range():
