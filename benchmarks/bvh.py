@@ -2,8 +2,9 @@
 mesh (+ a large ground quad). Per builder: build time (device arrays in, synchronised, best of repeats,
 compile excluded), SAH cost, and Mrays/s for primary (pinhole camera), incoherent (random directions from
 surface points) and shadow rays (surface points to a point light); luxwarp's hits are checked against
-wp.Mesh's while timing. "luxwarp" traces with trace_closest / trace_shadow (quadric support compiled in),
-"luxwarp/tri" with their static-triangle variants (what a renderer uses when Accel.triangles_only).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
+wp.Mesh's while timing. "luxwarp" traces as the renderer does for this scene (one world mesh: Accel.flat, the
+single-level traversal); "luxwarp/general" with quadric and motion support compiled in,
+"luxwarp/triangles" with the two-level static-mesh traversal (scenes with ObjectInstances).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
 """
 
 import argparse
@@ -132,11 +133,14 @@ def trace_wp_mesh(mesh, rays, device):
     return out
 
 
-def trace_luxwarp(accel, rays, device, triangles_only=False):
+def trace_luxwarp(accel, rays, device, variant=None):
+    """variant None: the traversal the renderer picks for this Accel (Accel.trace_mode); else
+    "general" (quadrics + motion compiled in), "triangles" (two-level, static meshes) or "flat"."""
     from luxwarp.kernels import bvh_intersect
     from luxwarp.kernels.bvh_traverse import Hit
 
-    suffix = "_triangles" if triangles_only else ""
+    variant = variant or {0: "triangles", 1: "general", 2: "flat"}[accel.trace_mode]
+    suffix = "" if variant == "general" else "_" + variant
     intersect_closest = getattr(bvh_intersect, "intersect_closest" + suffix)
     intersect_shadow = getattr(bvh_intersect, "intersect_shadow" + suffix)
 
@@ -208,9 +212,10 @@ def bench_size(n_tris, device, args):
     build_rep = args.repeats if len(tris) <= 2_000_000 or cuda else 1
     trace_rep = args.repeats
     lux = lambda: build_accel_from_device(device, points, indices)  # noqa: E731
-    builders = [("luxwarp", lux, lambda a: a.sah_cost(0), trace_luxwarp),
-                ("luxwarp/tri", lux, lambda a: a.sah_cost(0),
-                 lambda a, r, dev: trace_luxwarp(a, r, dev, triangles_only=True))]  # fmt: skip
+    builders = [("luxwarp", lux, lambda a: a.sah_cost(0), trace_luxwarp)]
+    for v in ("general", "triangles"):  # the heavier traversals (scenes with quadrics / motion / instances)
+        builders.append((f"luxwarp/{v}", lux, lambda a: a.sah_cost(0),
+                         lambda a, r, dev, v=v: trace_luxwarp(a, r, dev, variant=v)))  # fmt: skip
     for v in args.variants:  # extra luxwarp rows with other leaf parameters, "max_leaf:c_isect"
         ml, ci = v.split(":")
         builders.append((f"luxwarp[{v}]", lambda ml=int(ml), ci=float(ci): build_accel_from_device(

@@ -293,6 +293,7 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=None, help="cpu threads (default: cores)")
     ap.add_argument("--repeat", type=int, default=2, help="interleaved rounds; the best of each is kept")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--only-luxwarp", action="store_true", help="skip the other renderers")
     args = ap.parse_args(argv)
 
     from luxwarp.render import driver
@@ -313,7 +314,9 @@ def main(argv=None):
 
     runs = [lambda: bench_luxwarp(lxs, device, spp, None if gpu else threads, None if gpu else args.seconds)]
     absent = []
-    if gpu:
+    if args.only_luxwarp:
+        pass
+    elif gpu:
         if _installed("mitsuba"):
             runs.append(lambda: bench_mitsuba(folder, "cuda_ad_rgb", res, res, args.depth, spp, threads))
         else:

@@ -240,3 +240,26 @@ def gather_triangles(
     tri_verts[3 * k + 0] = wp.vec4(a[0], a[1], a[2], 0.0)
     tri_verts[3 * k + 1] = wp.vec4(b[0], b[1], b[2], 0.0)
     tri_verts[3 * k + 2] = wp.vec4(c[0], c[1], c[2], 0.0)
+
+
+@wp.kernel
+def index_keys(order: wp.array(dtype=wp.int32), seg: wp.array(dtype=wp.int32), seg_shift: int,
+               keys: wp.array(dtype=wp.uint64)):
+    """Keys for the balanced fallback: segment << seg_shift | sorted position. Karras over distinct
+    consecutive keys splits every range at its middle power of two: depth <= log2(n) + 1."""
+    i = wp.tid()
+    keys[i] = (wp.uint64(seg[order[i]]) << wp.uint64(seg_shift)) | wp.uint64(i)
+
+
+@wp.kernel
+def lbvh_depth(leaf_parent: wp.array(dtype=wp.int32), node_parent: wp.array(dtype=wp.int32),
+               depth: wp.array(dtype=wp.int32)):
+    """depth[0] = max over leaves of (inner nodes above + 1): an upper bound of the emitted tree's depth
+    (a collapsed subtree only makes it shallower)."""
+    i = wp.tid()
+    d = int(1)
+    p = leaf_parent[i]
+    while p >= 0:
+        d += 1
+        p = node_parent[p]
+    wp.atomic_max(depth, 0, d)

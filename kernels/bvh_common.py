@@ -15,18 +15,19 @@ import warp as wp
 
 wp.set_module_options({"enable_backward": False})
 
-# Traversal stack entries (shared by the instance level and the triangle level). The LBVH depth is bounded by
-# construction (<= Morton bits + log2(primitives) per level, see bvh_build.py); the host checks
-# tlas_depth + blas_depth < STACK_SIZE and refuses to build otherwise, so the stack never overflows.
-STACK_SIZE = wp.constant(192)
-StackVec = wp.types.vector(length=384, dtype=wp.int32)  # (node, bits of its entry distance) per entry
+# Traversal stack: node references only (the entry distance is re-tested one level down, at the popped node's
+# children). An ordered traversal holds at most depth - 1 entries per tree level walked, so a build keeps
+# (tlas_depth - 1) + (blas_depth - 1) <= STACK_SIZE (bvh_tree.py falls back to shallower trees; accel.py
+# checks): the stack never overflows. Small on purpose: on an H100 a 1.5 KB per-thread stack frame
+# (192 entries with distances) traced primary rays at half the rate of a 256-byte one (64 entries).
+STACK_SIZE = wp.constant(64)
+StackVec = wp.types.vector(length=64, dtype=wp.int32)
 
 
-
-# An uninitialised stack: a value-constructed vector would zero 1.5 KB per traced ray.
+# An uninitialised stack: a value-constructed vector would zero it per traced ray.
 @wp.func_native(
     """
-union Uninit { wp::vec_t<384, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
+union Uninit { wp::vec_t<64, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
 Uninit u;
 return u.v;
 """

@@ -6,8 +6,8 @@ nodes with both child boxes in the parent; one stack for both levels.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, int_bits_as_float, load_vec4,
-                                        new_stack, safe_inverse, slab_entry)  # fmt: skip
+from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, load_vec4, new_stack, safe_inverse,
+                                        slab_entry)  # fmt: skip
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
@@ -17,6 +17,11 @@ wp.set_module_options({"enable_backward": False})
 
 KIND_TRIANGLE = wp.constant(0)
 KIND_QUADRIC = wp.constant(1)
+
+# traversal modes (the `general` argument of traverse; a constant at every call site)
+MODE_TRIANGLES = wp.constant(0)  # static mesh instances only: quadrics skipped, motion ignored
+MODE_GENERAL = wp.constant(1)  # everything: quadric instances, MotionInstance
+MODE_FLAT = wp.constant(2)  # one static identity mesh instance (Accel.flat): its triangle tree alone
 
 
 @wp.struct
@@ -122,13 +127,73 @@ def make_hit(accel: Accel, t: float, slot: int, inst: int, u: float, v: float) -
 
 
 @wp.func
+def traverse_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, any_hit: int) -> Hit:
+    """traverse for an Accel.flat scene: instance 0 is a static identity mesh instance and the only one,
+    so its triangle tree is walked in world space. The same loop as traverse's inner one (a shared
+    @wp.func would pass the stack by value)."""
+    best_t = tmax
+    best_slot = int(0)
+    best_inst = int(-1)
+    best_u = float(0.0)
+    best_v = float(0.0)
+    stack = new_stack()
+    sp = int(0)
+    inv_d = safe_inverse(d)
+    shear = make_ray_shear(o, d)
+    nodes = accel.blas_nodes
+    tri_verts = accel.tri_verts
+    cur = accel.blas_root[accel.inst_geom[0]]
+    while True:
+        if cur >= 0:
+            te = child_entries(load_vec4(nodes, 4 * cur), load_vec4(nodes, 4 * cur + 1),
+                               load_vec4(nodes, 4 * cur + 2), o, inv_d, tmin, best_t)  # fmt: skip
+            ch = child_refs(load_vec4(nodes, 4 * cur + 3))
+            if te[0] < FLT_BIG and te[1] < FLT_BIG:
+                if sp >= STACK_SIZE:
+                    wp.atomic_add(accel.overflow, 0, 1)
+                    break
+                near = wp.where(te[1] < te[0], ch[1], ch[0])
+                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                sp += 1
+                cur = near
+                continue
+            if te[0] < FLT_BIG:
+                cur = ch[0]
+                continue
+            if te[1] < FLT_BIG:
+                cur = ch[1]
+                continue
+        else:
+            leaf = -cur - 1
+            for j in range(leaf >> 4, (leaf >> 4) + (leaf & 15)):
+                r = intersect_triangle(shear, xyz(load_vec4(tri_verts, 3 * j)), xyz(load_vec4(tri_verts, 3 * j + 1)),
+                                       xyz(load_vec4(tri_verts, 3 * j + 2)), tmin, best_t)  # fmt: skip
+                if r[0] >= 0.0:
+                    best_t = r[0]
+                    best_slot = j
+                    best_inst = 0
+                    best_u = r[1]
+                    best_v = r[2]
+                    if any_hit == 1:
+                        return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
+        if sp == 0:
+            break
+        sp -= 1
+        cur = stack[sp]
+    return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
+
+
+@wp.func
 def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float, any_hit: int,
              general: int) -> Hit:  # fmt: skip
     """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
     the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops.
     any_hit and general are constants at every call site (the compiler drops the unused code). general = 0
     is for static triangle instances only: quadric instances are skipped and motion is ignored, which frees
-    the registers that code needs."""
+    the registers that code needs; general = 2 (MODE_FLAT) walks instance 0's triangle tree alone, in world
+    space (no second copy of the ray: the fewest registers)."""
+    if general == MODE_FLAT:
+        return traverse_flat(accel, o, d, tmin, tmax, any_hit)
     best_t = tmax
     best_slot = int(0)
     best_inst = int(-1)
@@ -151,8 +216,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     wp.atomic_add(accel.overflow, 0, 1)
                     break
                 near = wp.where(te[1] < te[0], ch[1], ch[0])
-                stack[2 * sp] = wp.where(te[1] < te[0], ch[0], ch[1])
-                stack[2 * sp + 1] = float_bits_as_int(wp.max(te[0], te[1]))
+                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                 sp += 1
                 cur = near
                 continue
@@ -200,8 +264,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                                 wp.atomic_add(accel.overflow, 0, 1)
                                 return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                             near = wp.where(te[1] < te[0], ch[1], ch[0])
-                            stack[2 * sp] = wp.where(te[1] < te[0], ch[0], ch[1])
-                            stack[2 * sp + 1] = float_bits_as_int(wp.max(te[0], te[1]))
+                            stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                             sp += 1
                             bcur = near
                             continue
@@ -224,23 +287,14 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                                 best_v = r[2]
                                 if any_hit == 1:
                                     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
-                    # pop, skipping entries whose box starts beyond the closest hit found since the push
-                    bcur = int(-1)
-                    while sp > sp_base:
-                        sp -= 1
-                        if int_bits_as_float(stack[2 * sp + 1]) < best_t:
-                            bcur = stack[2 * sp]
-                            break
-                    if bcur == -1:
+                    if sp == sp_base:  # this instance's entries are done
                         break
-        cur = int(-1)
-        while sp > 0:
-            sp -= 1
-            if int_bits_as_float(stack[2 * sp + 1]) < best_t:
-                cur = stack[2 * sp]
-                break
-        if cur == -1:
+                    sp -= 1
+                    bcur = stack[sp]
+        if sp == 0:
             break
+        sp -= 1
+        cur = stack[sp]
     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
 
 
@@ -267,3 +321,16 @@ def trace_closest_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, t
 def trace_shadow_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
     """trace_shadow for scenes whose instances are all static meshes (see trace_closest_triangles)."""
     return traverse(accel, o, d, tmin, tmax, time, 1, 0).hit
+
+
+@wp.func
+def trace_closest_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
+    """trace_closest for Accel.flat scenes (one static identity mesh instance): same answers, fewest
+    registers."""
+    return traverse(accel, o, d, tmin, tmax, time, 0, MODE_FLAT)
+
+
+@wp.func
+def trace_shadow_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
+    """trace_shadow for Accel.flat scenes."""
+    return traverse(accel, o, d, tmin, tmax, time, 1, MODE_FLAT).hit

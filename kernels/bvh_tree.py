@@ -30,6 +30,7 @@ class Tree:
     seg_upper: wp.array | None
     n_prims: int
     n_nodes: int
+    depth: int = 1  # levels of inner nodes + 1 (an upper bound); the traversal stack needs depth - 1
 
 
 class _Phases:
@@ -62,9 +63,12 @@ def _morton_bits(n_seg):
     return bits, seg_bits
 
 
-def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=4):
+def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=4,
+               max_depth=STACK_SIZE + 1):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
-    method "ploc" (default; falls back to "lbvh" if its depth could threaten the traversal stack) or "lbvh"."""
+    method "ploc" (default) or "lbvh"; a tree deeper than max_depth (the traversal stack holds depth - 1
+    entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
+    <= log2(n) + 2: any max_depth >= 30 is always met)."""
     n = lower.shape[0]
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
@@ -79,15 +83,20 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if phases:
         phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
+    tree = None
     if method == "ploc" and n > 1:
         tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
-        if depth <= STACK_SIZE // 2:
-            tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
-            return tree
-    tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
-    if phases:
-        phases.mark("lbvh")
-        phases.report()
+        tree.depth = depth
+        if depth > max_depth:
+            tree = None
+    if tree is None:
+        tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
+        if tree.depth > max_depth:  # adversarial input (e.g. long runs of equal Morton codes)
+            wp.launch(bvh_build.index_keys, n, inputs=[order, seg, seg_shift], outputs=[keys], device=device)
+            tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
+        if phases:
+            phases.mark("lbvh")
+            phases.report()
     tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
     return tree
 
@@ -133,7 +142,12 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     wp.launch(bvh_build.find_single_leaf_roots, n, inputs=[keys, n, seg_shift], outputs=[seg_raw], device=device)
     wp.launch(bvh_refit.finalize_roots, n_seg, inputs=[seg_raw, node_range, node_collapse, EMPTY_RAW],
               outputs=[roots], device=device)  # fmt: skip
-    return Tree(nodes, order, roots, None, None, n, n - 1)
+    depth = 1
+    if n > 1:
+        depth_d = wp.zeros(1, dtype=wp.int32, device=device)
+        wp.launch(bvh_build.lbvh_depth, n, inputs=[leaf_parent, node_parent], outputs=[depth_d], device=device)
+        depth = int(depth_d.numpy()[0])
+    return Tree(nodes, order, roots, None, None, n, n - 1, depth)
 
 
 def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,

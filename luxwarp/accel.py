@@ -155,7 +155,7 @@ class Accel:
     """Built acceleration structure: device arrays (kept alive here), the device struct and statistics."""
 
     def __init__(self, device, struct, blas_tree, tlas_tree, n_meshes, n_instances, n_quadric_instances=0,
-                 n_motion_instances=0):  # fmt: skip
+                 n_motion_instances=0, flat=False):  # fmt: skip
         self.device = device
         self._struct = struct
         self.blas_tree = blas_tree
@@ -164,6 +164,7 @@ class Accel:
         self.n_instances = n_instances
         self.n_quadric_instances = n_quadric_instances
         self.n_motion_instances = n_motion_instances
+        self._flat = bool(flat)
         self._stats = None
 
     def device_struct(self):
@@ -179,6 +180,17 @@ class Accel:
         """True if every instance is a static mesh: then the cheaper trace_closest_triangles /
         trace_shadow_triangles give the same answers as trace_closest / trace_shadow."""
         return not self.n_quadric_instances and not self.n_motion_instances
+
+    @property
+    def flat(self):
+        """True if the only instance is a static identity mesh instance (every world triangle in one tree):
+        then trace_closest_flat / trace_shadow_flat give the same answers with the fewest registers."""
+        return self._flat
+
+    @property
+    def trace_mode(self):
+        """The traversal mode (kernels/bvh_traverse.py MODE_*) kernels should compile in for this Accel."""
+        return 2 if self.flat else 0 if self.triangles_only else 1
 
     def stats(self):
         """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""
@@ -244,7 +256,9 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
             seg = wp.zeros(max(n, 1), dtype=wp.int32)
         if seg_first is None:
             seg_first = wp.zeros(1, dtype=wp.int32)
-        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect)
+        n_inst = len(instances) if instances is not None else n_meshes + (0 if quadrics is None else len(quadrics.kinds))
+        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect,
+                                 max_depth=blas_depth_limit(n_inst))
         return _finish(device, blas, meshes if meshes is not None else [None] * n_meshes, quadrics, instances)
 
 
@@ -259,7 +273,22 @@ def _concatenate(meshes):
     return pts.astype(np.float32), idx, seg, seg_first
 
 
-def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None):
+def _balanced_depth(n):
+    """Depth of build_tree's balanced fallback over n primitives (an upper bound)."""
+    return max(0, int(n) - 1).bit_length() + 1
+
+
+def blas_depth_limit(n_instances):
+    """Deepest triangle tree that leaves the instance tree of n_instances room on the traversal stack
+    ((tlas_depth - 1) + (blas_depth - 1) <= STACK_SIZE), even as a balanced tree."""
+    from luxwarp.kernels.bvh_common import STACK_SIZE
+
+    if n_instances <= 1:
+        return int(STACK_SIZE) + 1
+    return int(STACK_SIZE) + 2 - _balanced_depth(n_instances)
+
+
+def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None, max_depth=None):
     """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather."""
     import warp as wp
 
@@ -272,7 +301,8 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     if n:
         wp.launch(bvh_build.compute_triangle_bounds, n, inputs=[points, indices], outputs=[lower, upper])
     tree = build_tree(lower[:n], upper[:n], seg, max(n_meshes, 1), points.device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
-                      c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect)  # fmt: skip
+                      c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
+                      max_depth=blas_depth_limit(1) if max_depth is None else max_depth)  # fmt: skip
     tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4)
     tri_prim = wp.empty(max(n, 1), dtype=wp.int32)
     if n:
@@ -366,9 +396,16 @@ def _finish(device, blas, meshes, quadrics, instances):
                     wp.full(1, -(0 * 16 + 1) - 1, dtype=wp.int32, device=device), None, None, 1, 0)  # fmt: skip
         tlas_root = -(0 * 16 + 1) - 1
     else:
+        from luxwarp.kernels.bvh_common import STACK_SIZE
+
+        room = int(STACK_SIZE) + 2 - tree.depth  # the instance tree's depth the stack has room for
+        if room < _balanced_depth(n_i):
+            raise ValueError(f"build_accel: a triangle tree of depth {tree.depth} leaves no room on the "
+                             f"traversal stack for {n_i} instances")
         tlas = build_tree(wp.array(lows.astype(np.float32), dtype=wp.vec3, device=device),
                           wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
-                          wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1)  # fmt: skip
+                          wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1,
+                          max_depth=room)  # fmt: skip
         tlas_root = int(tlas.roots.numpy()[0])
     s = AccelStruct()
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
@@ -387,5 +424,7 @@ def _finish(device, blas, meshes, quadrics, instances):
     s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
     s.quad_params = wp.array(params, dtype=float, device=device)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
+    flat = single and instances[0].kind == KIND_MESH and np.array_equal(
+        np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
     return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances),
-                 sum(i.world_from_instance_end is not None for i in instances))  # fmt: skip
+                 sum(i.world_from_instance_end is not None for i in instances), flat)  # fmt: skip

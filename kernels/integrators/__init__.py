@@ -7,7 +7,7 @@ SpectrumTables, CameraParams, SamplerParams, FilmDevice); out: film samples.
 
 import warp as wp
 
-from ..bvh_traverse import Accel, Hit, trace_closest, trace_shadow, world_from_instance
+from ..bvh_traverse import Accel, Hit, traverse, world_from_instance
 from ..camera import CameraParams, CameraRay, generate_camera_ray
 from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
@@ -55,6 +55,8 @@ class IntegratorParams:
     count: int  # samples in this launch (pixels x spp)
     per_thread: int  # samples each kernel thread renders in turn (cpu: amortises the per-thread
     # copy of the kernel arguments; 1 on cuda)
+    sample_major: int  # 1: neighbouring threads take neighbouring pixels (cuda: coherent rays, no
+    # atomic conflicts on one pixel); 0: a pixel's spp samples in a row (cpu: one thread, one pixel)
 
 
 @wp.struct
@@ -71,10 +73,16 @@ class EyeSample:
 @wp.func
 def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=int),
                ip: IntegratorParams, tid: int) -> EyeSample:
-    """Sample `tid` of the launch (pixel-major: the spp samples of a pixel in a row)."""
+    """Sample `tid` of the launch: pixel-major (the spp samples of a pixel in a row) or
+    sample-major (ip.sample_major: every pixel's sample k, then k + 1)."""
     es = EyeSample()
-    es.pixel = order[tid / ip.spp]
-    es.index = ip.sample_start + tid % ip.spp
+    if ip.sample_major != 0:
+        pixels = ip.count / ip.spp
+        es.pixel = order[tid % pixels]
+        es.index = ip.sample_start + tid / pixels
+    else:
+        es.pixel = order[tid / ip.spp]
+        es.index = ip.sample_start + tid % ip.spp
     es.key = sampler_key(sampler, es.pixel, es.index)
     px = es.pixel % ip.width
     py = es.pixel / ip.width
@@ -102,8 +110,12 @@ def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, 
 
 
 @wp.func
-def add_group(acc: GroupAcc, g: int, v: wp.vec4) -> GroupAcc:
-    gi = wp.min(g, MAX_GROUPS - 1)
+def add_group(acc: GroupAcc, g: int, v: wp.vec4, ng: int) -> GroupAcc:
+    """ng: light groups the kernel variant keeps (a constant at every call: with 1 the
+    compiler keeps one row of the accumulator in registers instead of eight)."""
+    gi = int(0)  # a constant row when ng == 1 (a run-time row index keeps all eight rows alive)
+    if ng > 1:
+        gi = wp.max(0, wp.min(g, ng - 1))
     for i in range(4):
         acc[gi, i] = acc[gi, i] + v[i]
     return acc
@@ -111,9 +123,13 @@ def add_group(acc: GroupAcc, g: int, v: wp.vec4) -> GroupAcc:
 
 @wp.func
 def deposit(film: FilmDevice, spectra: SpectrumTables, ip: IntegratorParams, lam: wp.vec4,
-            acc: GroupAcc, x: float, y: float, alpha: float, z: float):
+            acc: GroupAcc, x: float, y: float, alpha: float, z: float, ng: int):
     """One film sample per light group (every group gets weight, as 0.8 does)."""
-    for g in range(ip.groups):
+    if ng == 1:
+        v0 = wp.vec4(acc[0, 0], acc[0, 1], acc[0, 2], acc[0, 3])
+        film_add_sample(film, 0, x, y, spectrum_to_xyz(spectra, lam, v0), alpha, z)
+        return
+    for g in range(wp.min(ip.groups, ng)):
         v = wp.vec4(acc[g, 0], acc[g, 1], acc[g, 2], acc[g, 3])
         film_add_sample(film, g, x, y, spectrum_to_xyz(spectra, lam, v), alpha, z)
 
@@ -140,14 +156,15 @@ def surface_material(sc: SceneShading, inst: int, geom: int, prim: int, kind: in
 
 @wp.func
 def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, d: wp.vec3,
-               dist: float, time: float) -> int:
-    """1 if nothing but null surfaces lies on the segment (shadow rays pass null)."""
+               dist: float, time: float, general: int) -> int:
+    """1 if nothing but null surfaces lies on the segment (shadow rays pass null).
+    general: 0 for scenes of static meshes only (kernel variant constant, see traverse)."""
     tmax = wp.where(dist >= FAR, FAR, dist * (1.0 - 1.0e-4) - ray_eps(o))
     if sc.has_null == 0:
-        return 1 - trace_shadow(accel, o, d, 0.0, tmax, time)
+        return 1 - traverse(accel, o, d, 0.0, tmax, time, 1, general).hit
     t0 = float(0.0)
     for _i in range(MAX_NULL_CROSSINGS):
-        h = trace_closest(accel, o, d, t0, tmax, time)
+        h = traverse(accel, o, d, t0, tmax, time, 0, general)
         if h.hit == 0 or h.t > tmax:
             return 1
         if mats.kind[surface_material(sc, h.inst, h.geom, h.prim, h.kind)] != MATERIAL_NULL:
@@ -160,7 +177,7 @@ def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, 
 def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                         spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
                         dim: int, l: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3,
-                        lam: wp.vec4, time: float) -> wp.vec4:
+                        lam: wp.vec4, time: float, general: int) -> wp.vec4:
     """Le f |cos| / pdf of one shadow ray towards light l (unweighted by the strategy)."""
     ls = sample_light(lights, sc, spectra, l, sp.p, lam, sampler_get_keyed(sampler, key, index, dim + 1),
                       sampler_get_keyed(sampler, key, index, dim + 2),
@@ -172,7 +189,7 @@ def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lig
     if c[0] + c[1] + c[2] + c[3] <= 0.0:
         return wp.vec4(0.0)
     o = offset_origin(sp.p, sp.ng, ls.wi)
-    if unoccluded(accel, sc, mats, o, ls.wi, ls.dist, time) == 0:
+    if unoccluded(accel, sc, mats, o, ls.wi, ls.dist, time, general) == 0:
         return wp.vec4(0.0)
     return c
 
@@ -181,7 +198,7 @@ def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lig
 def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                     spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
                     dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
-                    time: float, beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+                    time: float, beta: wp.vec4, acc: GroupAcc, general: int, ng: int) -> GroupAcc:
     """Light strategy 'all' (every light, shadowraycount rays each, x 1/n) or
     'one' (each ray picks a light uniformly, x nLights/n), 0.8's EstimateDirect
     without MIS (matte is purely diffuse). Shadow ray k uses dimensions
@@ -202,25 +219,25 @@ def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights:
             u = sampler_get_keyed(sampler, key, index, d0)
             l = wp.min(int(u * float(lights.count)), lights.count - 1)
         c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, key, index, d0,
-                                l, sp, m, kd, wo, lam, time)
-        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w)
+                                l, sp, m, kd, wo, lam, time, general)
+        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w, ng)
     return acc
 
 
 @wp.func
 def add_environment(lights: LightTable, spectra: SpectrumTables, d: wp.vec3, lam: wp.vec4,
-                    beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+                    beta: wp.vec4, acc: GroupAcc, ng: int) -> GroupAcc:
     """Le of every light an escaping ray sees (infinite, distant cones)."""
     for k in range(lights.env_count):
         l = lights.env[k]
-        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, env_le(lights, spectra, l, d, lam)))
+        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, env_le(lights, spectra, l, d, lam)), ng)
     return acc
 
 
 @wp.func
 def add_emission(lights: LightTable, spectra: SpectrumTables, sp: SurfacePoint, wo: wp.vec3,
-                 lam: wp.vec4, beta: wp.vec4, acc: GroupAcc) -> GroupAcc:
+                 lam: wp.vec4, beta: wp.vec4, acc: GroupAcc, ng: int) -> GroupAcc:
     if sp.light < 0:
         return acc
     return add_group(acc, lights.group[sp.light], wp.cw_mul(beta, area_le(lights, spectra, sp.light,
-                                                                         sp.ng, wo, lam)))
+                                                                         sp.ng, wo, lam)), ng)

@@ -4,9 +4,11 @@ then follow only specular lobes (here: null pass-through) while depth <
 maxdepth; escaping rays always see the environment lights.
 """
 
+import os
+
 import warp as wp
 
-from ..bvh_traverse import Accel, trace_closest
+from ..bvh_traverse import Accel, traverse
 from ..camera import CameraParams
 from ..film import FilmDevice
 from ..lights import LightTable
@@ -19,6 +21,10 @@ from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, GroupAcc,
                offset_origin)
 
 wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
+KERNEL_MODULE_OPTIONS = {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}
+KERNEL_OPTIONS = {"enable_backward": False, "module": "unique", "module_options": KERNEL_MODULE_OPTIONS}
+if os.environ.get("LUXWARP_CUDA_MAXREG"):  # experiment knob: cap the kernel's registers on CUDA
+    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
 
 
 @wp.struct
@@ -37,11 +43,12 @@ class DirectState:
 @wp.func
 def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                   spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, key: wp.uint32,
-                  index: int, lam: wp.vec4, time: float, st: DirectState) -> DirectState:
-    h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, time)
+                  index: int, lam: wp.vec4, time: float, st: DirectState, general: int,
+                  ng: int) -> DirectState:
+    h = traverse(accel, st.o, st.d, st.tmin, st.tmax, time, 0, general)
     one = wp.vec4(1.0)
     if h.hit == 0 or h.t > st.tmax:
-        st.acc = add_environment(lights, spectra, st.d, lam, one, st.acc)
+        st.acc = add_environment(lights, spectra, st.d, lam, one, st.acc, ng)
         if st.depth == 0:
             st.alpha = 0.0
         st.done = 1
@@ -50,13 +57,13 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
         st.z = h.t
     sp = hit_surface(accel, sc, h, st.o, st.d, time)
     wo = -st.d
-    st.acc = add_emission(lights, spectra, sp, wo, lam, one, st.acc)
+    st.acc = add_emission(lights, spectra, sp, wo, lam, one, st.acc, ng)
     m = sp.material
     if mats.kind[m] != MATERIAL_NULL:
         kd = material_albedo(mats, spectra, m, lam)
         dim = FIRST_FREE_DIM + st.depth * ip.dims_per_bounce + BOUNCE_DIMS
         st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, key, index, dim, sp,
-                                 m, kd, wo, lam, time, one, st.acc)
+                                 m, kd, wo, lam, time, one, st.acc, general, ng)
         st.done = 1  # matte has no specular lobe to follow
         return st
     if st.depth >= ip.max_depth:
@@ -69,23 +76,30 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
     return st
 
 
-@wp.kernel
-def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                  spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
-                  film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-    first = wp.tid() * ip.per_thread  # samples first .. first + per_thread - 1, in turn
-    for s in range(first, wp.min(first + ip.per_thread, ip.count)):
-        es = eye_sample(cam, sampler, order, ip, s)
-        st = DirectState()
-        st.o = es.ray.o
-        st.d = es.ray.d
-        st.tmin = es.ray.tmin
-        st.tmax = es.ray.tmax
-        st.alpha = 1.0
-        st.done = 1 - es.ray.valid
-        while st.done == 0:
-            st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.key, es.index,
-                               es.lam, es.ray.time, st)
-        if es.ray.valid == 0:
-            st.alpha = 0.0
-        deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)
+def make_render_direct(general: int, groups: int):
+    """The directlighting kernel of one variant (see path.make_render_path)."""
+    GENERAL = wp.constant(general)
+    NG = wp.constant(groups)
+
+    @wp.kernel(**KERNEL_OPTIONS)
+    def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                      spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
+                      film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
+        first = wp.tid() * ip.per_thread  # samples first .. first + per_thread - 1, in turn
+        for s in range(first, wp.min(first + ip.per_thread, ip.count)):
+            es = eye_sample(cam, sampler, order, ip, s)
+            st = DirectState()
+            st.o = es.ray.o
+            st.d = es.ray.d
+            st.tmin = es.ray.tmin
+            st.tmax = es.ray.tmax
+            st.alpha = 1.0
+            st.done = 1 - es.ray.valid
+            while st.done == 0:
+                st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.key, es.index,
+                                   es.lam, es.ray.time, st, GENERAL, NG)
+            if es.ray.valid == 0:
+                st.alpha = 0.0
+            deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+
+    return render_direct

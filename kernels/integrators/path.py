@@ -5,9 +5,11 @@ every vertex, Russian roulette (efficiency / probability / none) from the 5th
 scattering vertex. Out: one film sample per light group.
 """
 
+import os
+
 import warp as wp
 
-from ..bvh_traverse import Accel, trace_closest
+from ..bvh_traverse import Accel, traverse
 from ..camera import CameraParams
 from ..film import FilmDevice
 from ..lights import LightTable
@@ -21,6 +23,10 @@ from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, RR_EFFICI
                direct_lighting, eye_sample, hit_surface, offset_origin)
 
 wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
+KERNEL_MODULE_OPTIONS = {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}
+KERNEL_OPTIONS = {"enable_backward": False, "module": "unique", "module_options": KERNEL_MODULE_OPTIONS}
+if os.environ.get("LUXWARP_CUDA_MAXREG"):  # experiment knob: cap the kernel's registers on CUDA
+    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
 
 
 @wp.struct
@@ -81,59 +87,68 @@ def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorPara
 
 @wp.func
 def path_escape(lights: LightTable, spectra: SpectrumTables, ip: IntegratorParams, lam: wp.vec4,
-                st: PathState) -> PathState:
+                st: PathState, ng: int) -> PathState:
     """The ray left the scene: environment emission on camera / specular paths."""
     if st.specular != 0 and (ip.include_env != 0 or st.vertices > 0):
-        st.acc = add_environment(lights, spectra, st.d, lam, st.beta, st.acc)
+        st.acc = add_environment(lights, spectra, st.d, lam, st.beta, st.acc, ng)
     if st.length == 0:
         st.alpha = 0.0
     st.done = 1
     return st
 
 
-@wp.kernel
-def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
-                film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-    """Samples tid * per_thread ... of the launch, one after the other. The vertex loop
-    is written out here, not in a @wp.func: a call that is not inlined copies every
-    scene struct (kilobytes) per vertex on cpu."""
-    first = wp.tid() * ip.per_thread
-    for s in range(first, wp.min(first + ip.per_thread, ip.count)):
-        es = eye_sample(cam, sampler, order, ip, s)
-        st = PathState()
-        st.o = es.ray.o
-        st.d = es.ray.d
-        st.tmin = es.ray.tmin
-        st.tmax = es.ray.tmax
-        st.beta = wp.vec4(es.ray.weight)
-        st.specular = 1
-        st.alpha = 1.0
-        st.done = 1 - es.ray.valid
-        while st.done == 0:
-            # one intersection: escape / emission / depth test / direct light / scatter
-            h = trace_closest(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time)
-            if h.hit == 0 or h.t > st.tmax:
-                st = path_escape(lights, spectra, ip, es.lam, st)
-            else:
-                if st.length == 0:
-                    st.z = h.t
-                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
-                wo = -st.d
-                if st.specular != 0:
-                    st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc)
-                if st.length == ip.max_depth:
-                    st.done = 1
+def make_render_path(general: int, groups: int):
+    """The path kernel of one variant: general = the traversal mode (bvh_traverse MODE_*),
+    groups = light groups kept (1 or MAX_GROUPS). Both are constants of the generated code, so
+    the compiler drops what the variant never uses (registers: occupancy on the GPU)."""
+    GENERAL = wp.constant(general)
+    NG = wp.constant(groups)
+
+    @wp.kernel(**KERNEL_OPTIONS)
+    def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
+                    spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
+                    film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
+        """Samples tid * per_thread ... of the launch, one after the other. The vertex loop
+        is written out here, not in a @wp.func: a call that is not inlined copies every
+        scene struct (kilobytes) per vertex on cpu."""
+        first = wp.tid() * ip.per_thread
+        for s in range(first, wp.min(first + ip.per_thread, ip.count)):
+            es = eye_sample(cam, sampler, order, ip, s)
+            st = PathState()
+            st.o = es.ray.o
+            st.d = es.ray.d
+            st.tmin = es.ray.tmin
+            st.tmax = es.ray.tmax
+            st.beta = wp.vec4(es.ray.weight)
+            st.specular = 1
+            st.alpha = 1.0
+            st.done = 1 - es.ray.valid
+            while st.done == 0:
+                # one intersection: escape / emission / depth test / direct light / scatter
+                h = traverse(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time, 0, GENERAL)
+                if h.hit == 0 or h.t > st.tmax:
+                    st = path_escape(lights, spectra, ip, es.lam, st, NG)
                 else:
-                    m = sp.material
-                    kd = material_albedo(mats, spectra, m, es.lam)
-                    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
-                    if mats.kind[m] != MATERIAL_NULL:
-                        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
-                                                 es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
-                                                 es.ray.time, st.beta, st.acc)
-                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
-                    st.length = st.length + 1
-        if es.ray.valid == 0:
-            st.alpha = 0.0
-        deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z)
+                    if st.length == 0:
+                        st.z = h.t
+                    sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
+                    wo = -st.d
+                    if st.specular != 0:
+                        st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)
+                    if st.length == ip.max_depth:
+                        st.done = 1
+                    else:
+                        m = sp.material
+                        kd = material_albedo(mats, spectra, m, es.lam)
+                        dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
+                        if mats.kind[m] != MATERIAL_NULL:
+                            st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
+                                                     es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
+                                                     es.ray.time, st.beta, st.acc, GENERAL, NG)
+                        st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
+                        st.length = st.length + 1
+            if es.ray.valid == 0:
+                st.alpha = 0.0
+            deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+
+    return render_path

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import os
+
 import numpy as np
 
 from .materials import param, registry_warned
@@ -155,23 +157,48 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
         go(start + full, spp - full, order, 1 if w else None)
 
 
+_KERNELS = {}
+
+
+def integrator_kernel(kind: str, mode: int, groups: int):
+    """The render kernel of one variant (made once per process): `mode` the traversal mode
+    (Accel.trace_mode: 2 one world mesh, 0 static meshes, 1 quadrics / motion), `groups` the
+    film's light groups; a variant is generated code of its own, so a scene compiles only the
+    one it uses."""
+    from luxwarp.kernels.integrators import MAX_GROUPS
+
+    key = ("directlighting" if kind == "directlighting" else "path", int(mode),
+           1 if groups <= 1 else int(MAX_GROUPS))
+    if key not in _KERNELS:
+        if key[0] == "directlighting":
+            from luxwarp.kernels.integrators.direct import make_render_direct as make
+        else:
+            from luxwarp.kernels.integrators.path import make_render_path as make
+        _KERNELS[key] = make(int(key[1]), key[2])
+    return _KERNELS[key]
+
+
 def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, order, extent, done):
     """One kernel launch of (order x spp) samples with film.reject_warmup_done = done
     (None: as it is; the struct is copied at launch, so changing it afterwards is safe)."""
     import warp as wp
 
-    from luxwarp.kernels.integrators.direct import render_direct
-    from luxwarp.kernels.integrators.path import render_path
-
     if done is not None:
         film.reject_warmup_done = int(done)
     count = order.shape[0] * spp
-    per_thread = CPU_SAMPLES_PER_THREAD if wp.get_device(device).is_cpu else 1
+    cpu = wp.get_device(device).is_cpu
+    per_thread = CPU_SAMPLES_PER_THREAD if cpu else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
-    kernel = render_direct if settings.type == "directlighting" else render_path
-    wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
+    ip.sample_major = 0 if cpu or os.environ.get('LUXWARP_PIXEL_MAJOR') else 1
+    kernel = scene_kernel(settings, scene)
+    wp.launch(kernel, dim=(count + per_thread - 1) // per_thread, block_dim=int(os.environ.get('LUXWARP_BLOCK', 256)),
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
+
+
+def scene_kernel(settings, scene):
+    """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode)."""
+    return integrator_kernel(settings.type, getattr(scene, "trace_mode", 1), contributions_per_sample(scene))
 
 
 def contributions_per_sample(scene) -> int:
@@ -185,9 +212,11 @@ class IntegratorRenderer:
     """The object compile.DeviceScene.renderer expects: launch(dev_film, start, nspp,
     warmup_samples=0) and contributions_per_sample()."""
 
-    def __init__(self, settings, shading_scene, accel_struct, camera, sampler, extent, device, order=None):
+    def __init__(self, settings, shading_scene, accel_struct, camera, sampler, extent, device, order=None,
+                 trace_mode=1):
         self.settings, self.scene, self.device = settings, shading_scene, device
         self.scene.accel = accel_struct
+        self.scene.trace_mode = int(trace_mode)  # Accel.trace_mode: the kernel variant's traversal
         self.scene.extent = tuple(int(v) for v in extent)
         self.camera, self.sampler, self.order = camera, sampler, order
 
@@ -197,6 +226,9 @@ class IntegratorRenderer:
 
     def contributions_per_sample(self) -> int:
         return contributions_per_sample(self.scene)
+
+    def kernel(self):
+        return scene_kernel(self.settings, self.scene)
 
     def launch(self, dev_film, sample_start: int, nspp: int, warmup_samples: int = 0):
         launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,

@@ -91,7 +91,7 @@ def test_all_triangles_at_one_point(device):
     pos = np.full((3 * n, 3), 0.25, np.float32)
     accel = build_accel(device, [MeshInput(pos, np.arange(3 * n, dtype=np.int32).reshape(-1, 3))])
     st = accel.stats()
-    assert st["depth"] < STACK_SIZE // 2
+    assert st["depth"] - 1 <= STACK_SIZE
     o = np.array([[0.25, 0.25, -1.0], [0.0, 0.0, -1.0]], np.float32)
     h = trace(accel, o, np.array([[0, 0, 1], [0.25, 0.25, 1.25]], np.float32), device)
     assert np.all(h["hit"] == 0)  # degenerate triangles are never hit
@@ -103,7 +103,7 @@ def test_copies_of_one_triangle(device):
     tri = np.array([[0, 0, 1], [1, 0, 1], [0, 1, 1]], np.float32)
     pos = np.tile(tri, (n, 1))
     accel = build_accel(device, [MeshInput(pos, np.arange(3 * n, dtype=np.int32).reshape(-1, 3))])
-    assert accel.stats()["depth"] < STACK_SIZE // 2
+    assert accel.stats()["depth"] - 1 <= STACK_SIZE
     o = np.array([[0.2, 0.2, 0.0], [0.9, 0.9, 0.0]], np.float32)
     h = trace(accel, o, np.array([[0, 0, 1], [0, 0, 1]], np.float32), device)
     assert h["hit"][0] == 1 and h["t"][0] == pytest.approx(1.0) and 0 <= h["prim"][0] < n
@@ -165,3 +165,34 @@ def test_many_meshes_more_than_the_tail(device):
     c = meshes[17].positions.astype(np.float64).reshape(-1, 3, 3).mean(1)[1]
     h = trace(accel, np.array([c + [0, 0, 5]], np.float32), np.array([[0, 0, -1]], np.float32), device)
     assert h["hit"][0] == 1 and h["geom"][0] == 17 and h["inst"][0] == 17
+
+
+def test_depth_limit_falls_back_to_shallower_trees(device):
+    """A tree deeper than max_depth is rebuilt (LBVH, then balanced over the Morton order): the traversal
+    stack (STACK_SIZE entries, depth - 1 needed) never overflows, and hits stay exact."""
+    rng = np.random.default_rng(3)
+    n = 6000
+    # points on a spiral of wildly varying density: deep PLOC and LBVH trees
+    t = np.sort(rng.uniform(0, 1, n)) ** 6
+    c = np.stack([np.cos(40 * t) * t, np.sin(40 * t) * t, t], 1)
+    tris = (c[:, None, :] + rng.normal(0, 1e-4, (n, 3, 3))).astype(np.float32)
+    lo, hi = tris.min(1), tris.max(1)
+    seg = np.zeros(n, np.int32)
+    free = build_tree(wp.array(lo, dtype=wp.vec3, device=device), wp.array(hi, dtype=wp.vec3, device=device),
+                      wp.array(seg, dtype=wp.int32, device=device), 1, device)
+    limit = 15  # the balanced tree over 6000 primitives has depth 14
+    assert free.depth > limit
+    tree = build_tree(wp.array(lo, dtype=wp.vec3, device=device), wp.array(hi, dtype=wp.vec3, device=device),
+                      wp.array(seg, dtype=wp.int32, device=device), 1, device, max_depth=limit)
+    st = tree_stats(tree, int(tree.roots.numpy()[0]))
+    assert st["depth"] <= tree.depth <= limit
+    slots, _ = collect_leaves(tree, int(tree.roots.numpy()[0]))
+    assert sorted(tree.order.numpy()[slots].tolist()) == list(range(n))
+
+
+def test_reported_depth_bounds_the_tree(device):
+    tris = np.random.default_rng(4).uniform(-1, 1, (3000, 3, 3)).astype(np.float32)
+    lo, hi = tris.min(1), tris.max(1)
+    for method in ("ploc", "lbvh"):
+        tree = boxes_tree(lo, hi, np.zeros(len(lo), np.int32), 1, device, method)
+        assert tree_stats(tree, int(tree.roots.numpy()[0]))["depth"] <= tree.depth <= STACK_SIZE + 1

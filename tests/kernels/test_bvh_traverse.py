@@ -166,13 +166,16 @@ def test_cpu_and_cuda_agree():
     np.testing.assert_allclose(a["t"], b["t"], rtol=1e-5, atol=1e-7)
 
 
-def test_triangle_only_variants_agree(device):
-    from luxwarp.kernels.bvh_intersect import intersect_closest_triangles, intersect_shadow_triangles
+@pytest.mark.parametrize("variant", ["triangles", "flat"])
+def test_triangle_only_variants_agree(device, variant):
+    from luxwarp.kernels import bvh_intersect
 
+    intersect_closest_triangles = getattr(bvh_intersect, f"intersect_closest_{variant}")
+    intersect_shadow_triangles = getattr(bvh_intersect, f"intersect_shadow_{variant}")
     tris = random_soup(500, 10)
     o, d = random_rays(800, 11)
     accel = soup_accel(tris, device)
-    assert accel.triangles_only and not accel.has_quadrics
+    assert accel.triangles_only and not accel.has_quadrics and accel.flat and accel.trace_mode == 2
     n = len(o)
     args = [accel.device_struct(), wp.array(o, dtype=wp.vec3, device=device), wp.array(d, dtype=wp.vec3, device=device),
             wp.zeros(n, dtype=float, device=device), wp.full(n, 2.0, dtype=float, device=device),
@@ -207,3 +210,15 @@ def test_watertight_jittered_grid(device):
     o = (targets + rng.normal(size=targets.shape) * [0.5, 0.5, 0.0] + [0.0, 0.0, 2.0]).astype(np.float32)
     h = trace(accel, o, (targets - o).astype(np.float32), device)
     assert np.all(h["hit"] == 1)
+
+
+def test_flat_only_for_one_identity_instance(device):
+    from luxwarp.accel import InstanceInput
+
+    tris = random_soup(50, 12)
+    mesh = MeshInput(tris.reshape(-1, 3), np.arange(3 * len(tris), dtype=np.int32).reshape(-1, 3))
+    moved = np.eye(4)
+    moved[0, 3] = 1.0
+    assert not build_accel(device, [mesh], instances=[InstanceInput(0, moved)]).flat
+    two = build_accel(device, [mesh, mesh])
+    assert not two.flat and two.triangles_only and two.trace_mode == 0

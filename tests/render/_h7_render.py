@@ -22,8 +22,9 @@ def build_shape_fn():
     return build_shape
 
 
-def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, passes=1):
-    """-> (dict group name -> (H, W, 3) mean XYZ, alpha (H, W), diagnostics)."""
+def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, passes=1, trace_mode=1):
+    """-> (dict group name -> (H, W, 3) mean XYZ, alpha (H, W), diagnostics). trace_mode: the kernel
+    variant's traversal (1 general, as default here; None: the one the renderer picks, Accel.trace_mode)."""
     from luxwarp.film import Film
     from luxwarp.render.camera import make_camera
     from luxwarp.render.compile import build_geometry, build_scene_accel
@@ -45,7 +46,8 @@ def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, 
     cam = make_camera(desc.camera, film, diag)
     sampler = make_sampler(desc.sampler, diag, seed=seed)
     renderer = IntegratorRenderer(settings, shading, accel, cam, sampler.device_params(),
-                                  film.sample_extent, device)
+                                  film.sample_extent, device,
+                                  trace_mode=accel_host.trace_mode if trace_mode is None else trace_mode)
     dev_film = film.device_film(device)
     for k in range(passes):
         renderer.launch(dev_film, k * sampler.pixelsamples, sampler.pixelsamples)

@@ -158,3 +158,36 @@ def test_include_environment_false_hides_the_sky(tmp_path, device):
     on = render_text(text.format("true"), tmp_path, device, spp=1)[0]["default"]
     off, alpha, _ = render_text(text.format("false"), tmp_path, device, spp=1)
     assert on[..., 1].mean() > 0.5 and off["default"].max() == 0.0 and alpha.max() == 0.0
+
+
+MESH_WORLD = """WorldBegin
+AttributeBegin
+AreaLightSource "area" "color L" [0.6 0.8 1] "float power" [20]
+Shape "trianglemesh" "integer indices" [0 2 1 0 3 2] "point P" [-0.5 -0.5 2.5 0.5 -0.5 2.5 0.5 0.5 2.5 -0.5 0.5 2.5]
+AttributeEnd
+AttributeBegin
+Material "matte" "color Kd" [0.7 0.7 0.7]
+Shape "trianglemesh" "integer indices" [0 1 2 0 2 3] "point P" [-5 -5 0 5 -5 0 5 5 0 -5 5 0]
+AttributeEnd
+AttributeBegin
+Material "matte" "color Kd" [0.8 0.3 0.2]
+Shape "trianglemesh" "integer indices" [0 1 2 0 2 3 0 3 1 1 3 2] "point P" [0 0 1.2 0.6 0 0 -0.3 0.5 0 -0.3 -0.5 0]
+AttributeEnd
+WorldEnd
+"""
+
+
+@pytest.mark.parametrize("integrator", ['"path" "integer maxdepth" [5]', '"directlighting"'])
+def test_kernel_variants_render_the_same_image(tmp_path, device, monkeypatch, integrator):
+    """The renderer compiles a lighter kernel for scenes of world meshes only (flat traversal) and for
+    one light group: the same samples, the same film, as the general kernel (quadrics, motion and eight
+    groups compiled in)."""
+    import luxwarp.render.integrators as integrators
+
+    text = CAMERA + f"SurfaceIntegrator {integrator}\n" + MESH_WORLD
+    ref = render_text(text, tmp_path, device, trace_mode=1)[0]["default"]
+    assert ref[..., 1].mean() > 0.0
+    for mode in (None, 0, 2):  # None: what the renderer picks (flat here)
+        np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref)
+    monkeypatch.setattr(integrators, "contributions_per_sample", lambda scene: 8)  # the 8-group variant
+    np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=None)[0]["default"], ref)
