@@ -47,7 +47,8 @@ class InstanceRef:
 @dataclass
 class GeometryTables:
     meshes: list = field(default_factory=list)  # list[MeshBlas]; meshes[0] = world triangles
-    quadrics: list = field(default_factory=list)  # list[QuadricPart], world shapes
+    # list[QuadricPart] in world space: world shapes, then one copy per instance of an object's quadric
+    quadrics: list = field(default_factory=list)
     instances: list = field(default_factory=list)  # list[InstanceRef]; instances[0] = identity world
     shapes: list = field(default_factory=list)  # list[description.Shape], ids used above
 
@@ -94,6 +95,8 @@ def build_geometry(description, diagnostics, build_shape=None) -> GeometryTables
     enter several BLASes and pay an instance transform for each, while one SAH/LBVH
     build over all world triangles separates them. ObjectDefinitions become one BLAS
     each, referenced by their instances; quadrics stay analytic (one TLAS entry each).
+    A quadric inside an ObjectDefinition is built once and flattened into one world
+    quadric per instance (_instance_quadrics): it is tiny, and analytic in any space.
     """
     if build_shape is None:
         from luxwarp.geometry.shapes import build_shape
@@ -113,20 +116,23 @@ def build_geometry(description, diagnostics, build_shape=None) -> GeometryTables
     if world is not None:
         tables.meshes.append(world)
         tables.instances.append(InstanceRef(0, np.eye(4)))
-    object_blas = {}
+    objects = {}  # name -> (BLAS index or None, [(shape, quadric part)])
     for inst in description.instances:
         name = inst.object.name
-        if name not in object_blas:
-            object_blas[name] = _build_object(inst.object, tables, base_dir, diagnostics, build_shape)
-        if object_blas[name] is None:
-            continue
-        tables.instances.append(InstanceRef(object_blas[name], np.asarray(inst.world_from_instance),
-                                            inst.motion_end, inst.time_start, inst.time_end, inst))
+        if name not in objects:
+            objects[name] = _build_object(inst.object, tables, base_dir, diagnostics, build_shape)
+        blas, quadrics = objects[name]
+        if quadrics:
+            _instance_quadrics(inst, quadrics, tables, diagnostics)
+        if blas is not None:
+            tables.instances.append(InstanceRef(blas, np.asarray(inst.world_from_instance),
+                                                inst.motion_end, inst.time_start, inst.time_end, inst))
     return tables
 
 
 def _build_object(obj, tables, base_dir, diagnostics, build_shape):
-    parts = []
+    """-> (index of the object's mesh BLAS or None, [(shape, quadric part)] in object space)."""
+    parts, quadrics = [], []
     for shape in obj.shapes:
         sid = len(tables.shapes)
         tables.shapes.append(shape)
@@ -134,14 +140,46 @@ def _build_object(obj, tables, base_dir, diagnostics, build_shape):
             if hasattr(part, "indices"):
                 parts.append((*_transform_mesh(part, shape.world_from_object), sid))
             else:
-                diagnostics.warn_once(("instanced-quadric", obj.name), obj.loc,
-                                      f"object {obj.name!r}: quadric shapes inside an ObjectBegin "
-                                      "block are not instanced yet; skipped")
+                quadrics.append((shape, part))
     blas = _concat(parts)
     if blas is None:
-        return None
+        return None, quadrics
     tables.meshes.append(blas)
-    return len(tables.meshes) - 1
+    return len(tables.meshes) - 1, quadrics
+
+
+def _instance_quadrics(inst, quadrics, tables, diagnostics):
+    """One world QuadricPart per quadric of the instanced object, each with its own shape
+    record: the shape as if written in the world with the composed transform
+    (instance-to-world . object shape's CTM), the ObjectInstance's material / media
+    overriding the shape's when set (as inst_material does for the object's triangles).
+
+    Orientation: Shape.reverse_orientation is ReverseOrientation XOR (the shape's CTM swaps
+    handedness); the world equivalent's CTM swaps iff the shape's XOR the instance's does,
+    so a mirroring instance toggles it (shading's _flip_signs then re-applies the composed
+    transform's handedness to the outward quadric normal: the net sign is ReverseOrientation's
+    alone, as 0.8 gives both for the world shape and for the instanced one)."""
+    import dataclasses
+
+    m_inst = np.asarray(inst.world_from_instance, np.float64)
+    inst_swaps = bool(np.linalg.det(m_inst[:3, :3]) < 0.0)
+    if inst.motion_end is not None:
+        obj = inst.object
+        diagnostics.warn_once(("instanced-quadric-motion", obj.name), inst.loc,
+                              f"object {obj.name!r}: motion blur of instanced quadric shapes is not "
+                              "supported; its quadrics are rendered at the MotionInstance's start transform")
+    for shape, part in quadrics:
+        world = m_inst @ np.asarray(shape.world_from_object, np.float64)
+        copy = dataclasses.replace(
+            shape, world_from_object=world,
+            reverse_orientation=bool(shape.reverse_orientation) != inst_swaps,
+            swaps_handedness=bool(np.linalg.det(world[:3, :3]) < 0.0),
+            material=inst.material if inst.material is not None else shape.material,
+            interior=inst.interior if inst.interior is not None else shape.interior,
+            exterior=inst.exterior if inst.exterior is not None else shape.exterior)
+        sid = len(tables.shapes)
+        tables.shapes.append(copy)
+        tables.quadrics.append(QuadricPart(int(part.kind), np.asarray(part.params, np.float32), world, sid))
 
 
 # --------------------------------------------------------------------------------------------
