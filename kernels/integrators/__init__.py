@@ -55,8 +55,6 @@ class IntegratorParams:
     count: int  # samples in this launch (pixels x spp)
     per_thread: int  # samples each kernel thread renders in turn (cpu: amortises the per-thread
     # copy of the kernel arguments; 1 on cuda)
-    sample_major: int  # 1: neighbouring threads take neighbouring pixels (cuda: coherent rays, no
-    # atomic conflicts on one pixel); 0: a pixel's spp samples in a row (cpu: one thread, one pixel)
 
 
 @wp.struct
@@ -73,16 +71,11 @@ class EyeSample:
 @wp.func
 def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=int),
                ip: IntegratorParams, tid: int) -> EyeSample:
-    """Sample `tid` of the launch: pixel-major (the spp samples of a pixel in a row) or
-    sample-major (ip.sample_major: every pixel's sample k, then k + 1)."""
+    """Sample `tid` of the launch (pixel-major: the spp samples of a pixel in a row; on an H100
+    sample-major order rendered no faster)."""
     es = EyeSample()
-    if ip.sample_major != 0:
-        pixels = ip.count / ip.spp
-        es.pixel = order[tid % pixels]
-        es.index = ip.sample_start + tid / pixels
-    else:
-        es.pixel = order[tid / ip.spp]
-        es.index = ip.sample_start + tid % ip.spp
+    es.pixel = order[tid / ip.spp]
+    es.index = ip.sample_start + tid % ip.spp
     es.key = sampler_key(sampler, es.pixel, es.index)
     px = es.pixel % ip.width
     py = es.pixel / ip.width

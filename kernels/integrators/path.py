@@ -27,6 +27,8 @@ KERNEL_MODULE_OPTIONS = {"enable_backward": False, "cpu_compiler_flags": INTEGRA
 KERNEL_OPTIONS = {"enable_backward": False, "module": "unique", "module_options": KERNEL_MODULE_OPTIONS}
 if os.environ.get("LUXWARP_CUDA_MAXREG"):  # experiment knob: cap the kernel's registers on CUDA
     KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
+if os.environ.get("LUXWARP_LEAN"):  # experiment knob: no grid-stride loop
+    KERNEL_OPTIONS["grid_stride"] = False
 
 
 @wp.struct

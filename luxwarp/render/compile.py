@@ -215,12 +215,7 @@ class DeviceScene:
             return
         import warp as wp
 
-        from luxwarp.kernels.integrators.direct import render_direct
-        from luxwarp.kernels.integrators.path import render_path
-
-        kind = getattr(getattr(self.renderer, "settings", None), "type", "path")
-        kernel = render_direct if kind == "directlighting" else render_path
-        wp.load_module(kernel.module, device=self.device)
+        wp.load_module(self.renderer.kernel().module, device=self.device)
 
     def worker_scope(self):
         """Entered by each worker thread: makes this scene's device (CUDA context) current."""
@@ -331,7 +326,8 @@ def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=
     sampler = make_sampler(description.sampler, diagnostics, seed=seed)
     scene.renderer = IntegratorRenderer(settings, shading, scene.accel.device_struct(), camera,
                                         sampler.device_params(), film.sample_extent, device,
-                                        order=_pixel_order(sampler, film, device))
+                                        order=_pixel_order(sampler, film, device),
+                                        trace_mode=scene.accel.trace_mode)
     scene.integrator_settings = settings
     scene.pixelsamples = int(sampler.pixelsamples)
     return scene

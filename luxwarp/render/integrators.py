@@ -189,7 +189,6 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
     cpu = wp.get_device(device).is_cpu
     per_thread = CPU_SAMPLES_PER_THREAD if cpu else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
-    ip.sample_major = 0 if cpu or os.environ.get('LUXWARP_PIXEL_MAJOR') else 1
     kernel = scene_kernel(settings, scene)
     wp.launch(kernel, dim=(count + per_thread - 1) // per_thread, block_dim=int(os.environ.get('LUXWARP_BLOCK', 256)),
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
