@@ -5,6 +5,8 @@ In: the device structs (Accel, SceneShading, MaterialTable, LightTable,
 SpectrumTables, CameraParams, SamplerParams, FilmDevice); out: film samples.
 """
 
+import os
+
 import warp as wp
 
 from ..bvh_traverse import Accel, Hit, traverse, world_from_instance
@@ -24,6 +26,13 @@ wp.set_module_options({"enable_backward": False})
 # vertex) and blocks register allocation across it: 1.6x faster per sample when inlined.
 INTEGRATOR_CPU_FLAGS = ("-march=native -mllvm=-inline-threshold=40000 "
                         "-mllvm=-inline-cold-callsite-threshold=20000 -mllvm=-slp-recursion-max-depth=4")
+
+# options of the generated render kernels (one Warp module per variant, see path.make_render_path):
+# LUXWARP_CUDA_MAXREG=N caps their registers on CUDA, for occupancy experiments (benchmarks/render.py)
+KERNEL_OPTIONS = {"enable_backward": False, "module": "unique",
+                  "module_options": {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}}
+if os.environ.get("LUXWARP_CUDA_MAXREG"):
+    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
 
 MAX_GROUPS = wp.constant(8)
 GroupAcc = wp.types.matrix(shape=(8, 4), dtype=float)  # radiance per light group x wavelength

@@ -4,8 +4,6 @@ then follow only specular lobes (here: null pass-through) while depth <
 maxdepth; escaping rays always see the environment lights.
 """
 
-import os
-
 import warp as wp
 
 from ..bvh_traverse import Accel, traverse
@@ -16,17 +14,11 @@ from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
 from ..samplers.sampler import SamplerParams
 from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, GroupAcc, IntegratorParams,
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, KERNEL_OPTIONS, GroupAcc, IntegratorParams,
                add_emission, add_environment, deposit, direct_lighting, eye_sample, hit_surface,
                offset_origin)
 
 wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
-KERNEL_MODULE_OPTIONS = {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}
-KERNEL_OPTIONS = {"enable_backward": False, "module": "unique", "module_options": KERNEL_MODULE_OPTIONS}
-if os.environ.get("LUXWARP_CUDA_MAXREG"):  # experiment knob: cap the kernel's registers on CUDA
-    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
-if os.environ.get("LUXWARP_LEAN"):  # experiment knob: no grid-stride loop
-    KERNEL_OPTIONS["grid_stride"] = False
 
 
 @wp.struct

@@ -5,8 +5,6 @@ every vertex, Russian roulette (efficiency / probability / none) from the 5th
 scattering vertex. Out: one film sample per light group.
 """
 
-import os
-
 import warp as wp
 
 from ..bvh_traverse import Accel, traverse
@@ -18,17 +16,11 @@ from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable,
 from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, RR_EFFICIENCY,
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, KERNEL_OPTIONS, RR_EFFICIENCY,
                RR_PROBABILITY, GroupAcc, IntegratorParams, add_emission, add_environment, deposit,
                direct_lighting, eye_sample, hit_surface, offset_origin)
 
 wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
-KERNEL_MODULE_OPTIONS = {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}
-KERNEL_OPTIONS = {"enable_backward": False, "module": "unique", "module_options": KERNEL_MODULE_OPTIONS}
-if os.environ.get("LUXWARP_CUDA_MAXREG"):  # experiment knob: cap the kernel's registers on CUDA
-    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
-if os.environ.get("LUXWARP_LEAN"):  # experiment knob: no grid-stride loop
-    KERNEL_OPTIONS["grid_stride"] = False
 
 
 @wp.struct

@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import os
-
 import numpy as np
 
 from .materials import param, registry_warned
@@ -190,7 +188,7 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
     per_thread = CPU_SAMPLES_PER_THREAD if cpu else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
     kernel = scene_kernel(settings, scene)
-    wp.launch(kernel, dim=(count + per_thread - 1) // per_thread, block_dim=int(os.environ.get('LUXWARP_BLOCK', 256)),
+    wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
 
