@@ -252,14 +252,21 @@ def index_keys(order: wp.array(dtype=wp.int32), seg: wp.array(dtype=wp.int32), s
 
 
 @wp.kernel
-def lbvh_depth(leaf_parent: wp.array(dtype=wp.int32), node_parent: wp.array(dtype=wp.int32),
+def lbvh_depth(keys: wp.array(dtype=wp.uint64), n: int, seg_shift: int, leaf_parent: wp.array(dtype=wp.int32),
+               node_parent: wp.array(dtype=wp.int32), node_range: wp.array(dtype=wp.vec2i),
                depth: wp.array(dtype=wp.int32)):
-    """depth[0] = max over leaves of (inner nodes above + 1): an upper bound of the emitted tree's depth
-    (a collapsed subtree only makes it shallower)."""
+    """depth[0] = max over leaves of (inner nodes above it up to its segment's root + 1): an upper bound
+    of the emitted tree's depth per segment (a collapsed subtree only makes it shallower). The climb
+    stops at the segment root: the levels above only split segments apart, and traversal starts below."""
     i = wp.tid()
     d = int(1)
     p = leaf_parent[i]
+    if is_segment_range(keys, n, i, i, seg_shift) == 1:
+        p = -1  # a one-primitive segment: the leaf is its root
     while p >= 0:
         d += 1
+        r = node_range[p]
+        if is_segment_range(keys, n, r[0], r[1], seg_shift) == 1:
+            break
         p = node_parent[p]
     wp.atomic_max(depth, 0, d)

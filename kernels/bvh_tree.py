@@ -68,7 +68,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
     method "ploc" (default) or "lbvh"; a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
-    <= log2(n) + 2: any max_depth >= 30 is always met)."""
+    <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
@@ -86,9 +86,10 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     tree = None
     if method == "ploc" and n > 1:
         tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
-        tree.depth = depth
-        if depth > max_depth:
+        if tree is None or depth > max_depth:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
             tree = None
+        else:
+            tree.depth = depth
     if tree is None:
         tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
         if tree.depth > max_depth:  # adversarial input (e.g. long runs of equal Morton codes)
@@ -145,7 +146,8 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     depth = 1
     if n > 1:
         depth_d = wp.zeros(1, dtype=wp.int32, device=device)
-        wp.launch(bvh_build.lbvh_depth, n, inputs=[leaf_parent, node_parent], outputs=[depth_d], device=device)
+        wp.launch(bvh_build.lbvh_depth, n, inputs=[keys, n, seg_shift, leaf_parent, node_parent, node_range],
+                  outputs=[depth_d], device=device)  # fmt: skip
         depth = int(depth_d.numpy()[0])
     return Tree(nodes, order, roots, None, None, n, n - 1, depth)
 

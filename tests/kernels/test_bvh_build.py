@@ -196,3 +196,27 @@ def test_reported_depth_bounds_the_tree(device):
     for method in ("ploc", "lbvh"):
         tree = boxes_tree(lo, hi, np.zeros(len(lo), np.int32), 1, device, method)
         assert tree_stats(tree, int(tree.roots.numpy()[0]))["depth"] <= tree.depth <= STACK_SIZE + 1
+
+
+def test_stalled_ploc_falls_back_to_lbvh(device):
+    """Tiny triangles along a diagonal at geometric spacing: PLOC stalls (MAX_PLOC_ROUNDS) and the build
+    goes on as LBVH instead of failing; hits stay exact."""
+    n = 4000
+    c = (1.02 ** -np.arange(n))[:, None] * np.ones(3)
+    tris = (c[:, None, :] + np.array([[0, 0, 0], [1e-9, 0, 0], [0, 1e-9, 0]])[None] * c[:, None, :1]).astype(np.float32)
+    accel = build_accel(device, [MeshInput(tris.reshape(-1, 3), np.arange(3 * n, dtype=np.int32).reshape(-1, 3))])
+    assert accel.stats()["depth"] - 1 <= STACK_SIZE
+    assert accel.overflow_count() == 0
+
+
+def test_lbvh_depth_is_per_mesh(device):
+    """With many meshes the reported depth counts from each mesh's root, not from the levels that only
+    split meshes apart (those would push good trees into the balanced fallback)."""
+    rng = np.random.default_rng(5)
+    n_seg, per = 1000, 8
+    seg = np.repeat(np.arange(n_seg), per).astype(np.int32)
+    c = rng.uniform(-1, 1, (n_seg * per, 3))
+    lo, hi = (c - 0.01).astype(np.float32), (c + 0.01).astype(np.float32)
+    tree = boxes_tree(lo, hi, seg, n_seg, device, "lbvh")
+    real = max(tree_stats(tree, int(r))["depth"] for r in tree.roots.numpy())
+    assert real <= tree.depth <= per + 1  # a mesh of 8 primitives has at most 7 inner levels
