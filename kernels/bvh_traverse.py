@@ -42,6 +42,7 @@ class Accel:
     motion_translate: wp.array(dtype=wp.vec3)  # 2 per motion record: start, end
     motion_rotate: wp.array(dtype=wp.quat)
     motion_scale: wp.array(dtype=wp.vec3)
+    motion_post: wp.array(dtype=wp.mat44)  # 2 per motion record: static post transform S, its inverse
     quad_kind: wp.array(dtype=wp.int32)  # per quadric: QUADRIC_* kind of kernels/quadrics.py
     quad_params: wp.array2d(dtype=float)  # per quadric: 8 parameters (object space)
     overflow: wp.array(dtype=wp.int32)  # [0] counts traversals that would have overflowed (never by design)
@@ -64,7 +65,7 @@ def instance_from_world(accel: Accel, inst: int, time: float) -> wp.mat44:
     m = accel.inst_motion[inst]
     if m < 0:
         return accel.inst_from_world[inst]
-    return motion_instance_from_world(
+    return accel.motion_post[2 * m + 1] * motion_instance_from_world(
         accel.motion_time[m], accel.motion_translate[2 * m], accel.motion_translate[2 * m + 1],
         accel.motion_rotate[2 * m], accel.motion_rotate[2 * m + 1], accel.motion_scale[2 * m],
         accel.motion_scale[2 * m + 1], time,
@@ -81,7 +82,7 @@ def world_from_instance(accel: Accel, inst: int, time: float) -> wp.mat44:
         accel.motion_time[m], accel.motion_translate[2 * m], accel.motion_translate[2 * m + 1],
         accel.motion_rotate[2 * m], accel.motion_rotate[2 * m + 1], accel.motion_scale[2 * m],
         accel.motion_scale[2 * m + 1], time,
-    )  # fmt: skip
+    ) * accel.motion_post[2 * m]  # fmt: skip
 
 
 @wp.func

@@ -94,6 +94,27 @@ def quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float) ->
 
 
 @wp.func
+def moving_quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float,
+                           world_from_shape: wp.mat44) -> SurfacePoint:
+    """quadric_surface for a quadric of a MotionInstance: world_from_shape = the instance's
+    shape-to-world matrix at the ray's time (Interp(start, end)(t) @ the shape's CTM)."""
+    from_world = wp.inverse(world_from_shape)
+    n_obj = quadric_normal(sc.q_kind[q], sc.q_params, q, wp.transform_point(from_world, p))
+    m3 = wp.mat33(world_from_shape[0, 0], world_from_shape[0, 1], world_from_shape[0, 2],
+                  world_from_shape[1, 0], world_from_shape[1, 1], world_from_shape[1, 2],
+                  world_from_shape[2, 0], world_from_shape[2, 1], world_from_shape[2, 2])  # fmt: skip
+    nmat = wp.transpose(wp.inverse(m3))
+    shape = sc.q_shape[q]
+    sp = SurfacePoint()
+    sp.ng = wp.normalize(nmat * n_obj) * sc.shape_flip[shape]
+    sp.ns = sp.ng
+    sp.uv = wp.vec2(u, v)
+    sp.material = sc.shape_material[shape]
+    sp.light = sc.shape_light[shape]
+    return sp
+
+
+@wp.func
 def surface_at(sc: SceneShading, inst: int, geom: int, prim: int, kind: int, u: float, v: float,
                p: wp.vec3, nmat: wp.mat33) -> SurfacePoint:
     """The surface a Hit describes; p = o + t d (world); nmat = the instance's normal

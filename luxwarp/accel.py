@@ -38,7 +38,9 @@ class QuadricInput:
 @dataclass
 class InstanceInput:
     """One top-level entry. kind KIND_MESH: geom = mesh index; KIND_QUADRIC: geom = quadric index.
-    world_from_instance_end set = a MotionInstance, interpolated over [time0, time1] (clamped)."""
+    world_from_instance_end set = a MotionInstance, interpolated over [time0, time1] (clamped).
+    post (moving instances only): a static matrix S applied before the interpolated one, so the instance
+    maps to world as Interp(start, end)(t) @ S (a shape's CTM inside a moving object; None = identity)."""
 
     geom: int
     world_from_instance: np.ndarray
@@ -46,6 +48,7 @@ class InstanceInput:
     world_from_instance_end: np.ndarray | None = None
     time0: float = 0.0
     time1: float = 1.0
+    post: np.ndarray | None = None
 
 
 def decompose(m):
@@ -320,13 +323,21 @@ def _default_instances(meshes, quadrics):
     return insts
 
 
+def _start_matrix(inst):
+    """world_from_instance, with a static instance's post transform folded in (a moving one keeps it apart)."""
+    m = np.asarray(inst.world_from_instance, np.float64)
+    if inst.post is None or inst.world_from_instance_end is not None:
+        return m
+    return m @ np.asarray(inst.post, np.float64)
+
+
 def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
     """Per instance: matrices, motion records and world boxes (numpy; static instances vectorised)."""
     n = len(instances)
     inv = np.tile(np.eye(4), (max(n, 1), 1, 1))
     fwd = inv.copy()
     motion = np.full(max(n, 1), -1, np.int32)
-    m_time, m_tr, m_rot, m_sc = [], [], [], []
+    m_time, m_tr, m_rot, m_sc, m_post = [], [], [], [], []
     kinds = np.array([i.kind for i in instances] or [KIND_MESH])
     geoms = np.array([i.geom for i in instances] or [0])
     lo = np.where((kinds == KIND_MESH)[:, None], blas_lo[np.minimum(geoms, len(blas_lo) - 1)],
@@ -337,7 +348,7 @@ def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
     lo[empty] = hi[empty] = 0.0
     static = np.array([i.world_from_instance_end is None for i in instances] or [True])
     if n:
-        fwd[:n] = np.stack([np.asarray(i.world_from_instance, np.float64) for i in instances])
+        fwd[:n] = np.stack([_start_matrix(i) for i in instances])
         inv[:n][static[:n]] = np.linalg.inv(fwd[:n][static[:n]])
     c, e = 0.5 * (lo + hi), 0.5 * (hi - lo)
     wc = np.einsum("nij,nj->ni", fwd[:, :3, :3], c) + fwd[:, :3, 3]
@@ -354,9 +365,13 @@ def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
             m_tr.append(t)
             m_rot.append(q)
             m_sc.append(s)
-        lows[i], highs[i] = motion_box(inst, lo[i], hi[i])
+        post = np.eye(4) if inst.post is None else np.asarray(inst.post, np.float64)
+        m_post += [post, np.linalg.inv(post)]
+        plo, phi = (lo[i], hi[i]) if inst.post is None else transform_box(post, lo[i], hi[i])
+        lows[i], highs[i] = motion_box(inst, plo, phi)
     motion_arrays = (np.asarray(m_time or [(0, 1)], np.float32), np.asarray(m_tr or [(0, 0, 0)] * 2, np.float32),
-                     np.asarray(m_rot or [(0, 0, 0, 1)] * 2, np.float32), np.asarray(m_sc or [(1, 1, 1)] * 2, np.float32))
+                     np.asarray(m_rot or [(0, 0, 0, 1)] * 2, np.float32), np.asarray(m_sc or [(1, 1, 1)] * 2, np.float32),
+                     np.asarray(m_post or [np.eye(4)] * 2, np.float32))  # fmt: skip
     return fwd, inv, motion, motion_arrays, lows[:n], highs[:n]
 
 
@@ -390,7 +405,7 @@ def _finish(device, blas, meshes, quadrics, instances):
     else:
         blas_lo = tree.seg_lower.numpy().astype(np.float64)
         blas_hi = tree.seg_upper.numpy().astype(np.float64)
-    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
+    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc, m_post), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
     if single:  # the instance tree is one leaf holding slot 0
         tlas = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device),
                     wp.full(1, -(0 * 16 + 1) - 1, dtype=wp.int32, device=device), None, None, 1, 0)  # fmt: skip
@@ -421,6 +436,7 @@ def _finish(device, blas, meshes, quadrics, instances):
     s.motion_translate = wp.array(m_tr, dtype=wp.vec3, device=device)
     s.motion_rotate = wp.array(m_rot, dtype=wp.quat, device=device)
     s.motion_scale = wp.array(m_sc, dtype=wp.vec3, device=device)
+    s.motion_post = wp.array(m_post, dtype=wp.mat44, device=device)
     s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
     s.quad_params = wp.array(params, dtype=float, device=device)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)

@@ -15,7 +15,7 @@ from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
 from ..samplers.sampler import SamplerParams, sampler_get_keyed, sampler_key
-from ..scene_data import SceneShading, SurfacePoint, surface_at
+from ..scene_data import SceneShading, SurfacePoint, moving_quadric_surface, surface_at
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
 
 wp.set_module_options({"enable_backward": False})
@@ -100,7 +100,7 @@ def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=
 @wp.func
 def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, time: float) -> SurfacePoint:
     """The SurfacePoint of a hit; moving (MotionInstance) triangles get their normal
-    matrix at the ray's time."""
+    matrix at the ray's time, moving quadrics their whole transform."""
     nmat = wp.mat33(0.0)
     if h.kind == 0:
         nmat = sc.inst_nmat[h.inst]
@@ -108,6 +108,10 @@ def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, 
             m = world_from_instance(accel, h.inst, time)
             m3 = wp.mat33(m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2])
             nmat = wp.transpose(wp.inverse(m3))
+    elif accel.inst_motion[h.inst] >= 0:  # a quadric of a MotionInstance: its transform at the ray's time
+        sp = moving_quadric_surface(sc, h.geom, o + d * h.t, h.u, h.v, world_from_instance(accel, h.inst, time))
+        sp.p = o + d * h.t
+        return sp
     return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, nmat)
 
 

@@ -32,6 +32,9 @@ class QuadricPart:
     params: np.ndarray  # float32[8]
     world_from_object: np.ndarray  # 4x4 float64 (world for world shapes, object space in a BLAS)
     shape: int  # index into GeometryTables.shapes
+    # a quadric of a MotionInstance: (instance start, instance end, the shape's CTM S, time0, time1);
+    # world_from_object(t) = Interp(start, end)(t) @ S, world_from_object above is its start (start @ S)
+    motion: tuple | None = None
 
 
 @dataclass
@@ -96,7 +99,8 @@ def build_geometry(description, diagnostics, build_shape=None) -> GeometryTables
     build over all world triangles separates them. ObjectDefinitions become one BLAS
     each, referenced by their instances; quadrics stay analytic (one TLAS entry each).
     A quadric inside an ObjectDefinition is built once and flattened into one world
-    quadric per instance (_instance_quadrics): it is tiny, and analytic in any space.
+    quadric per instance (_instance_quadrics): it is tiny, and analytic in any space; under a
+    MotionInstance it keeps its motion (a moving quadric instance, see build_scene_accel).
     """
     if build_shape is None:
         from luxwarp.geometry.shapes import build_shape
@@ -163,11 +167,6 @@ def _instance_quadrics(inst, quadrics, tables, diagnostics):
 
     m_inst = np.asarray(inst.world_from_instance, np.float64)
     inst_swaps = bool(np.linalg.det(m_inst[:3, :3]) < 0.0)
-    if inst.motion_end is not None:
-        obj = inst.object
-        diagnostics.warn_once(("instanced-quadric-motion", obj.name), inst.loc,
-                              f"object {obj.name!r}: motion blur of instanced quadric shapes is not "
-                              "supported; its quadrics are rendered at the MotionInstance's start transform")
     for shape, part in quadrics:
         world = m_inst @ np.asarray(shape.world_from_object, np.float64)
         copy = dataclasses.replace(
@@ -179,7 +178,11 @@ def _instance_quadrics(inst, quadrics, tables, diagnostics):
             exterior=inst.exterior if inst.exterior is not None else shape.exterior)
         sid = len(tables.shapes)
         tables.shapes.append(copy)
-        tables.quadrics.append(QuadricPart(int(part.kind), np.asarray(part.params, np.float32), world, sid))
+        motion = None
+        if inst.motion_end is not None:  # moves with the ray time: a moving quadric instance (build_scene_accel)
+            motion = (m_inst, np.asarray(inst.motion_end, np.float64), np.asarray(shape.world_from_object, np.float64),
+                      float(inst.time_start), float(inst.time_end))  # fmt: skip
+        tables.quadrics.append(QuadricPart(int(part.kind), np.asarray(part.params, np.float32), world, sid, motion))
 
 
 # --------------------------------------------------------------------------------------------
@@ -348,7 +351,12 @@ def build_scene_accel(geometry: GeometryTables, device):
         quadrics = QuadricInput(np.array([q.kind for q in geometry.quadrics], np.int32),
                                 np.stack([np.asarray(q.params, np.float32) for q in geometry.quadrics]),
                                 world_from_object=w2o)
-        instances += [InstanceInput(q, w2o[q], KIND_QUADRIC) for q in range(len(w2o))]
+        for q, part in enumerate(geometry.quadrics):
+            if part.motion is None:
+                instances.append(InstanceInput(q, w2o[q], KIND_QUADRIC))
+            else:  # MotionInstance: Interp(start, end)(t) @ the shape's CTM
+                start, end, post, t0, t1 = part.motion
+                instances.append(InstanceInput(q, start, KIND_QUADRIC, end, t0, t1, post=post))
     return build_accel(device, meshes, quadrics, instances)
 
 

@@ -2,6 +2,8 @@
 _instance_quadrics): each instance gets its own world quadric (instance-to-world .
 the shape's CTM) with its own shape record (material override, orientation), hit
 where the analytic shape lies, rendering like the same shapes written in the world.
+Under a MotionInstance the copy moves with the ray time as 0.8's: Interp(start, end)(t) @ the
+shape's CTM (a moving quadric instance with a post transform).
 """
 
 import numpy as np
@@ -376,17 +378,236 @@ ObjectInstance "ball"
 """
 
 
-def test_motion_instance_quadric_warns_once_and_stays_at_the_start(device):
+def test_motion_instance_quadric_moves_with_the_instance(device):
+    """Quadrics of a MotionInstance move as its meshes do (no warning): at time 0 they are at the
+    start transform, at time 1 at the end one (the "up" coordinate system, the same for both:
+    the spheres meet at (0, 0, 2.5)); a plain instance stays."""
     geometry, accel, diag = _geometry("WorldBegin\n" + MOTION + "WorldEnd\n", device)
-    motion = [m for m in _messages(diag) if "motion blur" in m]
-    assert len(motion) == 1 and "'ball'" in motion[0] and "quadric" in motion[0]
-    assert not any("not instanced" in m for m in _messages(diag))
+    assert not any("motion blur" in m or "not instanced" in m for m in _messages(diag))
     assert len(geometry.quadrics) == 3
-    # the meshes still move (their instances keep the end transform); the spheres do not
     assert sum(r.motion_end is not None for r in geometry.instances) == 2
-    for x in (-1.0, 1.0, 0.0):
-        t = trace_one(accel, device, (x, -5.0, 0.5), (0.0, 1.0, 0.0), 0.0, 1e30)
-        assert t == pytest.approx(4.5, abs=1e-5)
+    assert sum(q.motion is not None for q in geometry.quadrics) == 2
+    for time, x, z in ((0.0, -1.0, 0.5), (0.0, 1.0, 0.5), (1.0, 0.0, 2.5), (0.5, -0.5, 1.5), (0.5, 0.5, 1.5)):
+        t = _trace_at(accel, device, [(x, -5.0, z)], [(0.0, 1.0, 0.0)], time)[0]["t"]
+        assert t == pytest.approx(4.5, abs=1e-4)
+    # at time 0 nothing is at the end position
+    assert _trace_at(accel, device, [(0.0, -5.0, 2.5)], [(0.0, 1.0, 0.0)], 0.0)[0]["hit"] == 0
+    # the plain ObjectInstance's sphere does not move
+    assert _trace_at(accel, device, [(0.0, -5.0, 0.5)], [(0.0, 1.0, 0.0)], 1.0)[0]["t"] == pytest.approx(4.5, abs=1e-5)
+
+
+def _rot(deg, axis):
+    """4x4 rotation by deg degrees about axis (right-handed, as lxs Rotate)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    th = np.radians(deg)
+    m = np.eye(4)
+    m[:3, :3] = np.eye(3) + np.sin(th) * k + (1 - np.cos(th)) * (k @ k)
+    return m
+
+
+def _tr(x, y, z):
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def _sc(x, y, z):
+    return np.diag([x, y, z, 1.0])
+
+
+# the object's sphere sits off the object origin, rotated and squashed (S = its CTM); the instance
+# translates and turns 80 degrees about z between its start and end
+SPIN_RADIUS = 0.5
+SPIN_OBJECT = """ObjectBegin "spin"
+Translate 0.9 0.2 0.4
+Rotate 35 1 0 0
+Scale 1 1 0.6
+Shape "sphere" "float radius" [0.5]
+ObjectEnd
+"""
+SPIN_S = _tr(0.9, 0.2, 0.4) @ _rot(35, (1, 0, 0)) @ _sc(1, 1, 0.6)
+SPIN_I0 = _tr(-0.5, 0.0, 0.3)
+SPIN_I1 = _tr(0.7, 0.4, 0.6) @ _rot(80, (0, 0, 1))
+SPIN_SCENE = ("TransformBegin\nTranslate 0.7 0.4 0.6\nRotate 80 0 0 1\nCoordinateSystem \"spinend\"\nTransformEnd\n"
+              + SPIN_OBJECT + "AttributeBegin\nTranslate -0.5 0 0.3\nMotionInstance \"spin\" 0 1 \"spinend\"\n"
+              "AttributeEnd\n")
+
+
+def _trace_at(accel, device, origins, directions, time, shading=None):
+    """Hits of world rays at one ray time (kernels intersect_closest); with shading, also the
+    integrators' hit_surface geometric normals (NaN rows for misses)."""
+    import warp as wp
+
+    from luxwarp.kernels.bvh_intersect import intersect_closest
+    from luxwarp.kernels.bvh_traverse import Hit
+
+    n = len(origins)
+    vec = lambda a: wp.array(np.asarray(a, np.float32), dtype=wp.vec3, device=device)  # noqa: E731
+    flt = lambda v: wp.array(np.full(n, v, np.float32), dtype=float, device=device)  # noqa: E731
+    o, d = vec(origins), vec(directions)
+    hits = wp.empty(n, dtype=Hit, device=device)
+    wp.launch(intersect_closest, dim=n, device=device,
+              inputs=[accel.device_struct(), o, d, flt(0.0), flt(1e30), flt(time)], outputs=[hits])
+    if shading is None:
+        return hits.numpy()
+    ng = wp.array(np.full((n, 3), np.nan, np.float32), dtype=wp.vec3, device=device)
+    wp.launch(_hit_normal_probe(), dim=n, device=device,
+              inputs=[accel.device_struct(), shading.shading, o, d, hits, time], outputs=[ng])
+    return hits.numpy(), ng.numpy()
+
+
+_PROBE = []
+
+
+def _hit_normal_probe():
+    if not _PROBE:
+        import warp as wp
+
+        from luxwarp.kernels.bvh_traverse import Accel, Hit
+        from luxwarp.kernels.integrators import hit_surface
+        from luxwarp.kernels.scene_data import SceneShading
+
+        @wp.kernel
+        def hit_normal_probe(accel: Accel, sc: SceneShading, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                             hits: wp.array(dtype=Hit), time: float, ng: wp.array(dtype=wp.vec3)):  # fmt: skip
+            i = wp.tid()
+            h = hits[i]
+            if h.hit == 1:
+                ng[i] = hit_surface(accel, sc, h, o[i], d[i], time).ng
+
+        _PROBE.append(hit_normal_probe)
+    return _PROBE[0]
+
+
+def _ellipsoid_hits(m, origins, directions):
+    """Analytic (t, outward unit normal) of the rays against the radius-SPIN_RADIUS sphere mapped
+    to world by m (NaN for misses)."""
+    inv = np.linalg.inv(m)
+    ts, ns = [], []
+    for o, d in zip(origins, directions):
+        oo = inv[:3, :3] @ o + inv[:3, 3]
+        dd = inv[:3, :3] @ d
+        a, b, c = dd @ dd, 2 * oo @ dd, oo @ oo - SPIN_RADIUS ** 2
+        disc = b * b - 4 * a * c
+        if disc < 0:
+            ts.append(np.nan)
+            ns.append(np.full(3, np.nan))
+            continue
+        t = (-b - np.sqrt(disc)) / (2 * a)
+        n = inv[:3, :3].T @ (oo + t * dd)
+        ts.append(t)
+        ns.append(n / np.linalg.norm(n))
+    return np.array(ts), np.array(ns)
+
+
+def _spin_rays(m, n=24, seed=7):
+    """Rays from a camera-ish cloud aimed near the shape's centre at world_from_shape m."""
+    rng = np.random.default_rng(seed)
+    centre = m[:3, 3]
+    origins = centre + np.array([0.3, -6.0, 1.0]) + rng.uniform(-0.5, 0.5, (n, 3))
+    aims = centre + rng.uniform(-0.3, 0.3, (n, 3))
+    d = aims - origins
+    return origins, d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("time", [0.0, 0.5, 1.0])
+def test_moving_instanced_quadric_is_interp_of_the_instance_then_the_shape_ctm(device, time):
+    """0.8: world_from_shape(t) = Interp(instance start, end)(t) @ S. Hit distances and the
+    shading normals (hit_surface) match the analytic ellipsoid at that transform."""
+    from luxwarp.accel import interpolate_transform
+    from luxwarp.render.shading import build_shading
+
+    desc, diag = _load("WorldBegin\n" + SPIN_SCENE + "WorldEnd\n")
+    geometry = build_geometry(desc, diag, build_shape_fn())
+    assert not any("motion blur" in m for m in _messages(diag))
+    (q,) = geometry.quadrics
+    start, end, post, t0, t1 = q.motion
+    np.testing.assert_allclose(start, SPIN_I0, atol=1e-6)
+    np.testing.assert_allclose(end, SPIN_I1, atol=1e-6)
+    np.testing.assert_allclose(post, SPIN_S, atol=1e-6)
+    accel = build_scene_accel(geometry, device)
+    shading = build_shading(desc, geometry, accel.device_struct(), device, diag)
+    m = interpolate_transform(SPIN_I0, SPIN_I1, time) @ SPIN_S
+    origins, dirs = _spin_rays(m)
+    t_ref, n_ref = _ellipsoid_hits(m, origins, dirs)
+    assert np.isfinite(t_ref).sum() >= 12
+    hits, ng = _trace_at(accel, device, origins, dirs, time, shading)
+    hit = hits["hit"] == 1
+    np.testing.assert_array_equal(hit, np.isfinite(t_ref))
+    np.testing.assert_allclose(hits["t"][hit], t_ref[hit], rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(ng[hit], n_ref[hit], atol=2e-3)
+
+
+def test_composed_decomposition_would_not_match(device):
+    """The test above discriminates: interpolating decompose(I0 @ S) and decompose(I1 @ S) (no
+    post transform) puts the shape elsewhere at mid-shutter."""
+    from luxwarp.accel import KIND_QUADRIC, InstanceInput, QuadricInput, build_accel, interpolate_transform
+
+    desc, diag = _load("WorldBegin\n" + SPIN_SCENE + "WorldEnd\n")
+    geometry = build_geometry(desc, diag, build_shape_fn())
+    (q,) = geometry.quadrics
+    quadrics = QuadricInput(np.array([q.kind], np.int32), np.asarray(q.params, np.float32)[None])
+    shortcut = build_accel(device, [], quadrics, [InstanceInput(0, SPIN_I0 @ SPIN_S, KIND_QUADRIC,
+                                                                SPIN_I1 @ SPIN_S, 0.0, 1.0)])  # fmt: skip
+    exact = build_accel(device, [], quadrics, [InstanceInput(0, SPIN_I0, KIND_QUADRIC, SPIN_I1, 0.0, 1.0,
+                                                             post=SPIN_S)])  # fmt: skip
+    m = interpolate_transform(SPIN_I0, SPIN_I1, 0.5) @ SPIN_S
+    origins, dirs = _spin_rays(m)
+    t_ref, _ = _ellipsoid_hits(m, origins, dirs)
+    ok = _trace_at(exact, device, origins, dirs, 0.5)
+    bad = _trace_at(shortcut, device, origins, dirs, 0.5)
+    both = np.isfinite(t_ref) & (ok["hit"] == 1)
+    np.testing.assert_allclose(ok["t"][both], t_ref[both], rtol=1e-4, atol=1e-4)
+    t_bad = np.where(bad["hit"] == 1, bad["t"], np.inf)
+    assert np.nanmax(np.abs(t_bad - t_ref)[np.isfinite(t_ref)]) > 0.05
+    np.testing.assert_allclose(interpolate_transform(SPIN_I0 @ SPIN_S, SPIN_I1 @ SPIN_S, 0.0),
+                               interpolate_transform(SPIN_I0, SPIN_I1, 0.0) @ SPIN_S, atol=1e-9)
+
+
+BLUR_SCENE = """TransformBegin
+Translate 2 0 0
+Rotate 60 0 0 1
+CoordinateSystem "blurend"
+TransformEnd
+ObjectBegin "blurball"
+Material "matte" "color Kd" [0.8 0.2 0.2]
+Translate 0.3 0 0.8
+Rotate 20 0 1 0
+Shape "sphere" "float radius" [0.6]
+ObjectEnd
+AttributeBegin
+MotionInstance "blurball" 0 1 "blurend"
+AttributeEnd
+"""
+
+
+def _blur_scene(instance_line):
+    text = BLUR_SCENE.replace('MotionInstance "blurball" 0 1 "blurend"', instance_line)
+    return ('LookAt 0 -7 2.5  0 0 0.8  0 0 1\nCamera "perspective" "float fov" [40] "float shutteropen" [0] '
+            '"float shutterclose" [1]\nWorldBegin\n' + LIGHT + FLOOR + text + "WorldEnd\n")
+
+
+def _red_centroid(img):
+    """Image column centroid of the red sphere (X above Z: the grey floor has X ~ Z)."""
+    r = np.maximum(img[..., 0] - 1.2 * img[..., 2], 0.0).sum(axis=0)
+    return float((r * np.arange(len(r))).sum() / r.sum())
+
+
+def test_moving_instanced_sphere_blurs_in_a_render(tmp_path, device):
+    """Over the shutter the sphere sweeps to the right: the render differs from the start-only
+    (ObjectInstance) one, and the sphere's centroid lies between the start-only and end-only ones."""
+    kw = dict(width=32, height=16, spp=16, seed=3)
+    moving, _, diag = render_text(_blur_scene('MotionInstance "blurball" 0 1 "blurend"'), tmp_path, device, **kw)
+    assert not any("motion blur" in m for m in _messages(diag))
+    start, _, _ = render_text(_blur_scene('ObjectInstance "blurball"'), tmp_path, device, **kw)
+    end, _, _ = render_text(_blur_scene('CoordSysTransform "blurend"\nObjectInstance "blurball"'), tmp_path, device,
+                            **kw)  # fmt: skip
+    a, b, c = moving["default"], start["default"], end["default"]
+    assert np.abs(a - b).max() > 0.05 * b.max()
+    cs, cm, ce = _red_centroid(b), _red_centroid(a), _red_centroid(c)
+    assert ce > cs + 3.0
+    assert cs + 0.25 * (ce - cs) < cm < ce - 0.25 * (ce - cs)
 
 
 def test_plain_instance_of_quadrics_gives_no_warning(device):
