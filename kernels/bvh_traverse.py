@@ -189,10 +189,10 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
              general: int) -> Hit:  # fmt: skip
     """Outer loop: instance tree in world space; inner loop: one instance's triangle tree in its space, on
     the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops.
-    any_hit and general are constants at every call site (the compiler drops the unused code). general = 0
-    is for static triangle instances only: quadric instances are skipped and motion is ignored, which frees
-    the registers that code needs; general = 2 (MODE_FLAT) walks instance 0's triangle tree alone, in world
-    space (no second copy of the ray: the fewest registers)."""
+    any_hit and general (a MODE_*) are constants at every call site (the compiler drops the unused code).
+    MODE_TRIANGLES is for static triangle instances only: quadric instances are skipped and motion is
+    ignored, which frees the registers that code needs; MODE_FLAT walks instance 0's triangle tree alone, in
+    world space (no second copy of the ray: the fewest registers)."""
     if general == MODE_FLAT:
         return traverse_flat(accel, o, d, tmin, tmax, any_hit)
     best_t = tmax
@@ -232,13 +232,13 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
             for k in range(code >> 4, (code >> 4) + (code & 15)):
                 inst = accel.tlas_order[k]
                 xf = accel.inst_from_world[inst]
-                if general == 1:
+                if general == MODE_GENERAL:
                     xf = instance_from_world(accel, inst, time)
                 io = wp.transform_point(xf, o)
                 idir = wp.transform_vector(xf, d)
                 geom = accel.inst_geom[inst]
                 if accel.inst_kind[inst] == KIND_QUADRIC:
-                    if general == 0:
+                    if general == MODE_TRIANGLES:
                         continue
                     r = intersect_quadric(accel.quad_kind[geom], accel.quad_params, geom, io, idir, tmin, best_t)
                     if r[0] >= 0.0 and r[0] < best_t:
@@ -302,36 +302,10 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
 @wp.func
 def trace_closest(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
     """Closest hit with t in (tmin, tmax); Hit.hit == 0 (t = -1) on a miss."""
-    return traverse(accel, o, d, tmin, tmax, time, 0, 1)
+    return traverse(accel, o, d, tmin, tmax, time, 0, MODE_GENERAL)
 
 
 @wp.func
 def trace_shadow(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
     """1 if anything is hit with t in (tmin, tmax) (any hit, early exit), else 0."""
-    return traverse(accel, o, d, tmin, tmax, time, 1, 1).hit
-
-
-@wp.func
-def trace_closest_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
-    """trace_closest for scenes whose instances are all static meshes (Accel.triangles_only): same answers,
-    fewer registers (faster on the GPU). Quadric instances are ignored and moving ones are not moved."""
-    return traverse(accel, o, d, tmin, tmax, time, 0, 0)
-
-
-@wp.func
-def trace_shadow_triangles(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
-    """trace_shadow for scenes whose instances are all static meshes (see trace_closest_triangles)."""
-    return traverse(accel, o, d, tmin, tmax, time, 1, 0).hit
-
-
-@wp.func
-def trace_closest_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> Hit:
-    """trace_closest for Accel.flat scenes (one static identity mesh instance): same answers, fewest
-    registers."""
-    return traverse(accel, o, d, tmin, tmax, time, 0, MODE_FLAT)
-
-
-@wp.func
-def trace_shadow_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, time: float) -> int:
-    """trace_shadow for Accel.flat scenes."""
-    return traverse(accel, o, d, tmin, tmax, time, 1, MODE_FLAT).hit
+    return traverse(accel, o, d, tmin, tmax, time, 1, MODE_GENERAL).hit

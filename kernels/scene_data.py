@@ -80,30 +80,18 @@ def triangle_surface(sc: SceneShading, inst: int, geom_tri: int, b1: float, b2: 
 
 
 @wp.func
-def quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float) -> SurfacePoint:
-    from_world = sc.q_object_from_world[q]
-    n_obj = quadric_normal(sc.q_kind[q], sc.q_params, q, wp.transform_point(from_world, p))
-    shape = sc.q_shape[q]
-    sp = SurfacePoint()
-    sp.ng = wp.normalize(sc.q_nmat[q] * n_obj) * sc.shape_flip[shape]
-    sp.ns = sp.ng
-    sp.uv = wp.vec2(u, v)
-    sp.material = sc.shape_material[shape]
-    sp.light = sc.shape_light[shape]
-    return sp
+def normal_matrix(m: wp.mat44) -> wp.mat33:
+    """Object-to-world normal matrix of the affine m: the inverse transpose of its linear part."""
+    m3 = wp.mat33(m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2])
+    return wp.transpose(wp.inverse(m3))
 
 
 @wp.func
-def moving_quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float,
-                           world_from_shape: wp.mat44) -> SurfacePoint:
-    """quadric_surface for a quadric of a MotionInstance: world_from_shape = the instance's
-    shape-to-world matrix at the ray's time (Interp(start, end)(t) @ the shape's CTM)."""
-    from_world = wp.inverse(world_from_shape)
+def quadric_surface(sc: SceneShading, q: int, p: wp.vec3, u: float, v: float, from_world: wp.mat44,
+                    nmat: wp.mat33) -> SurfacePoint:
+    """from_world / nmat: the quadric's world-to-object matrix and normal matrix (sc.q_object_from_world[q]
+    and sc.q_nmat[q] for a static quadric; a MotionInstance's at the ray's time for a moving one)."""
     n_obj = quadric_normal(sc.q_kind[q], sc.q_params, q, wp.transform_point(from_world, p))
-    m3 = wp.mat33(world_from_shape[0, 0], world_from_shape[0, 1], world_from_shape[0, 2],
-                  world_from_shape[1, 0], world_from_shape[1, 1], world_from_shape[1, 2],
-                  world_from_shape[2, 0], world_from_shape[2, 1], world_from_shape[2, 2])  # fmt: skip
-    nmat = wp.transpose(wp.inverse(m3))
     shape = sc.q_shape[q]
     sp = SurfacePoint()
     sp.ng = wp.normalize(nmat * n_obj) * sc.shape_flip[shape]
@@ -124,6 +112,7 @@ def surface_at(sc: SceneShading, inst: int, geom: int, prim: int, kind: int, u: 
         # Hit.geom = BLAS mesh, Hit.prim = triangle within it
         sp = triangle_surface(sc, inst, sc.mesh_tri_start[geom] + prim, u, v, nmat)
     else:
-        sp = quadric_surface(sc, geom, p, u, v)  # Hit.geom = index into geometry.quadrics
+        # Hit.geom = index into geometry.quadrics
+        sp = quadric_surface(sc, geom, p, u, v, sc.q_object_from_world[geom], sc.q_nmat[geom])
     sp.p = p
     return sp

@@ -180,20 +180,22 @@ class Accel:
 
     @property
     def triangles_only(self):
-        """True if every instance is a static mesh: then the cheaper trace_closest_triangles /
-        trace_shadow_triangles give the same answers as trace_closest / trace_shadow."""
+        """True if every instance is a static mesh: then traversal mode MODE_TRIANGLES (kernels/bvh_traverse.py)
+        gives the same answers as MODE_GENERAL with fewer registers."""
         return not self.n_quadric_instances and not self.n_motion_instances
 
     @property
     def flat(self):
         """True if the only instance is a static identity mesh instance (every world triangle in one tree):
-        then trace_closest_flat / trace_shadow_flat give the same answers with the fewest registers."""
+        then traversal mode MODE_FLAT gives the same answers with the fewest registers."""
         return self._flat
 
     @property
     def trace_mode(self):
         """The traversal mode (kernels/bvh_traverse.py MODE_*) kernels should compile in for this Accel."""
-        return 2 if self.flat else 0 if self.triangles_only else 1
+        from luxwarp.kernels.bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_TRIANGLES
+
+        return int(MODE_FLAT if self.flat else MODE_TRIANGLES if self.triangles_only else MODE_GENERAL)
 
     def stats(self):
         """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""

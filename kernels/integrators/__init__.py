@@ -15,7 +15,7 @@ from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
 from ..samplers.sampler import SamplerParams, sampler_get_keyed, sampler_key
-from ..scene_data import SceneShading, SurfacePoint, moving_quadric_surface, surface_at
+from ..scene_data import SceneShading, SurfacePoint, normal_matrix, quadric_surface, surface_at
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
 
 wp.set_module_options({"enable_backward": False})
@@ -105,11 +105,10 @@ def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, 
     if h.kind == 0:
         nmat = sc.inst_nmat[h.inst]
         if accel.inst_motion[h.inst] >= 0:
-            m = world_from_instance(accel, h.inst, time)
-            m3 = wp.mat33(m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2])
-            nmat = wp.transpose(wp.inverse(m3))
+            nmat = normal_matrix(world_from_instance(accel, h.inst, time))
     elif accel.inst_motion[h.inst] >= 0:  # a quadric of a MotionInstance: its transform at the ray's time
-        sp = moving_quadric_surface(sc, h.geom, o + d * h.t, h.u, h.v, world_from_instance(accel, h.inst, time))
+        m = world_from_instance(accel, h.inst, time)
+        sp = quadric_surface(sc, h.geom, o + d * h.t, h.u, h.v, wp.inverse(m), normal_matrix(m))
         sp.p = o + d * h.t
         return sp
     return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, nmat)

@@ -14,11 +14,11 @@ from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
 from ..samplers.sampler import SamplerParams
 from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, KERNEL_OPTIONS, GroupAcc, IntegratorParams,
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, GroupAcc, IntegratorParams,
                add_emission, add_environment, deposit, direct_lighting, eye_sample, hit_surface,
                offset_origin)
 
-wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
+wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
 
 
 @wp.struct

@@ -16,11 +16,11 @@ from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable,
 from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, INTEGRATOR_CPU_FLAGS, KERNEL_OPTIONS, RR_EFFICIENCY,
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, RR_EFFICIENCY,
                RR_PROBABILITY, GroupAcc, IntegratorParams, add_emission, add_environment, deposit,
                direct_lighting, eye_sample, hit_surface, offset_origin)
 
-wp.set_module_options({"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS})
+wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
 
 
 @wp.struct
