@@ -31,6 +31,17 @@ def compute_triangle_bounds(
 
 
 @wp.kernel
+def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
+                        seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
+    """Empty boxes, the start of reduce_segment_bounds' atomics (one launch for the four arrays)."""
+    s = wp.tid()
+    seg_clo[s] = wp.vec3(3.0e38)
+    seg_chi[s] = wp.vec3(-3.0e38)
+    seg_blo[s] = wp.vec3(3.0e38)
+    seg_bhi[s] = wp.vec3(-3.0e38)
+
+
+@wp.kernel
 def reduce_segment_bounds(
     lower: wp.array(dtype=wp.vec3),
     upper: wp.array(dtype=wp.vec3),

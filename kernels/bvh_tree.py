@@ -11,7 +11,7 @@ import time
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_ploc, bvh_ploc_tail, bvh_refit
+from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
@@ -55,25 +55,31 @@ class _Phases:
             print(f"[bvh {self.label}] " + ", ".join(self.marks) + " ms " + extra, flush=True)
 
 
-def _morton_bits(n_seg):
+def _morton_bits(n_seg, n):
+    """Bits per axis: a grid about 16 cells finer per axis than n primitives spread evenly would need
+    (10 to 21; fewer sorted bits = fewer radix passes), within the 63 bits the segment id leaves."""
     seg_bits = max(0, (n_seg - 1).bit_length())
-    bits = min(21, (63 - seg_bits) // 3)
+    want = max(10, min(21, -(-max(int(n), 1).bit_length() // 3) + 4))
+    bits = min(want, (63 - seg_bits) // 3)
     if bits < 4:
         raise ValueError(f"build_tree: too many segments ({n_seg}) for the Morton key")
     return bits, seg_bits
 
 
-def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method="ploc", radius=4,
+def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
                max_depth=STACK_SIZE + 1):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
-    method "ploc" (default) or "lbvh"; a tree deeper than max_depth (the traversal stack holds depth - 1
+    method "hploc" (default: bvh_hploc.py, one launch), "ploc" (rounds of launches) or "lbvh" (None: the
+    LUXWARP_BVH_METHOD environment variable, else hploc); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
+    method = method or os.environ.get("LUXWARP_BVH_METHOD", "hploc")  # the env: builder comparisons (benchmarks)
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
-    seg_box = [wp.full(n_seg, wp.vec3(v), dtype=wp.vec3, device=device) for v in (3.0e38, -3.0e38, 3.0e38, -3.0e38)]
+    seg_box = [wp.empty(n_seg, dtype=wp.vec3, device=device) for _ in range(4)]
+    wp.launch(bvh_build.init_segment_bounds, n_seg, outputs=seg_box, device=device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
         return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
@@ -84,6 +90,15 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
     tree = None
+    if method == "hploc" and n > 1:
+        tree, depth = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
+        if depth > max_depth:
+            tree = None
+        else:
+            tree.depth = depth
+        if phases:
+            phases.mark("hploc")
+            phases.report(f"depth {depth}")
     if method == "ploc" and n > 1:
         tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
         if tree is None or depth > max_depth:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
@@ -107,7 +122,7 @@ def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device):
     n = lower.shape[0]
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
     wp.launch(bvh_build.reduce_segment_bounds, chunks, inputs=[lower, upper, seg, n], outputs=seg_box, device=device)
-    bits, seg_bits = _morton_bits(n_seg)
+    bits, seg_bits = _morton_bits(n_seg, n)
     keys = wp.empty(2 * n, dtype=wp.uint64, device=device)
     order = wp.empty(2 * n, dtype=wp.int32, device=device)
     wp.launch(bvh_build.compute_morton_codes, n, inputs=[lower, upper, seg, seg_box[0], seg_box[1], bits],
@@ -150,6 +165,25 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
                   outputs=[depth_d], device=device)  # fmt: skip
         depth = int(depth_d.numpy()[0])
     return Tree(nodes, order, roots, None, None, n, n - 1, depth)
+
+
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
+    """One launch (bvh_hploc.py) builds, collapses and lays out the tree; one read-back (depth)."""
+    m = n - 1
+    counters = wp.zeros(4, dtype=wp.int32, device=device)
+    nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
+    order_out = wp.empty(n, dtype=wp.int32, device=device)
+    roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
+    wp.launch(bvh_hploc.hploc_build, n,
+              inputs=[keys, order, lower, upper, n, seg_shift, *costs, wp.zeros(m, dtype=wp.int32, device=device),
+                      wp.empty(n, dtype=wp.int32, device=device), wp.empty(n, dtype=wp.int32, device=device), counters,
+                      wp.empty(m, dtype=wp.vec3, device=device), wp.empty(m, dtype=wp.vec3, device=device),
+                      wp.empty(m, dtype=float, device=device), wp.empty(m, dtype=wp.int32, device=device),
+                      wp.empty(m, dtype=wp.int32, device=device), wp.empty(m, dtype=wp.vec2i, device=device),
+                      wp.empty(m, dtype=wp.int32, device=device)],
+              outputs=[nodes, order_out, roots], device=device)  # fmt: skip
+    created, _, depth, _ = (int(v) for v in counters.numpy())
+    return Tree(nodes, order_out, roots, None, None, n, created), depth
 
 
 def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,

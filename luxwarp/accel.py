@@ -377,6 +377,35 @@ def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
     return fwd, inv, motion, motion_arrays, lows[:n], highs[:n]
 
 
+_FLAT_TABLES = {}
+_SINGLE_LEAF = {}
+
+
+def _single_leaf_tree(device):
+    """The instance tree of one instance: one leaf holding slot 0 (shared, read-only)."""
+    import warp as wp
+
+    from luxwarp.kernels.bvh_tree import Tree
+
+    key = str(wp.get_device(device))
+    if key not in _SINGLE_LEAF:
+        _SINGLE_LEAF[key] = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device),
+                                 wp.full(1, -(0 * 16 + 1) - 1, dtype=wp.int32, device=device), None, None, 1, 0)  # fmt: skip
+    return _SINGLE_LEAF[key]
+
+
+def _flat_tables(device, tables):
+    """The instance tables of a one-mesh, identity-instance scene are the same for every such Accel:
+    uploaded once per device (read-only on the device), which spares a build a dozen small copies."""
+    import warp as wp
+
+    key = str(wp.get_device(device))
+    if key not in _FLAT_TABLES:
+        _FLAT_TABLES[key] = {name: wp.array(values, dtype=dtype, device=device)
+                             for name, (values, dtype) in tables.items()}  # fmt: skip
+    return _FLAT_TABLES[key]
+
+
 def _finish(device, blas, meshes, quadrics, instances):
     import warp as wp
 
@@ -409,8 +438,7 @@ def _finish(device, blas, meshes, quadrics, instances):
         blas_hi = tree.seg_upper.numpy().astype(np.float64)
     fwd, inv, motion, (m_time, m_tr, m_rot, m_sc, m_post), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
     if single:  # the instance tree is one leaf holding slot 0
-        tlas = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device),
-                    wp.full(1, -(0 * 16 + 1) - 1, dtype=wp.int32, device=device), None, None, 1, 0)  # fmt: skip
+        tlas = _single_leaf_tree(device)
         tlas_root = -(0 * 16 + 1) - 1
     else:
         from luxwarp.kernels.bvh_common import STACK_SIZE
@@ -424,25 +452,22 @@ def _finish(device, blas, meshes, quadrics, instances):
                           wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1,
                           max_depth=room)  # fmt: skip
         tlas_root = int(tlas.roots.numpy()[0])
+    flat = single and instances[0].kind == KIND_MESH and np.array_equal(
+        np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
+    tables = {"inst_kind": (np.array([i.kind for i in instances] or [0], np.int32), wp.int32),
+              "inst_geom": (np.array([i.geom for i in instances] or [0], np.int32), wp.int32),
+              "inst_from_world": (inv.astype(np.float32), wp.mat44), "world_from_inst": (fwd.astype(np.float32), wp.mat44),
+              "inst_motion": (motion, wp.int32), "motion_time": (m_time, wp.vec2), "motion_translate": (m_tr, wp.vec3),
+              "motion_rotate": (m_rot, wp.quat), "motion_scale": (m_sc, wp.vec3), "motion_post": (m_post, wp.mat44),
+              "quad_kind": (kinds, wp.int32), "quad_params": (params, float)}  # fmt: skip
     s = AccelStruct()
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
     s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
     s.tlas_root = tlas_root
-    s.inst_kind = wp.array(np.array([i.kind for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
-    s.inst_geom = wp.array(np.array([i.geom for i in instances] or [0], np.int32), dtype=wp.int32, device=device)
-    s.inst_from_world = wp.array(inv.astype(np.float32), dtype=wp.mat44, device=device)
-    s.world_from_inst = wp.array(fwd.astype(np.float32), dtype=wp.mat44, device=device)
-    s.inst_motion = wp.array(motion, dtype=wp.int32, device=device)
-    s.motion_time = wp.array(m_time, dtype=wp.vec2, device=device)
-    s.motion_translate = wp.array(m_tr, dtype=wp.vec3, device=device)
-    s.motion_rotate = wp.array(m_rot, dtype=wp.quat, device=device)
-    s.motion_scale = wp.array(m_sc, dtype=wp.vec3, device=device)
-    s.motion_post = wp.array(m_post, dtype=wp.mat44, device=device)
-    s.quad_kind = wp.array(kinds, dtype=wp.int32, device=device)
-    s.quad_params = wp.array(params, dtype=float, device=device)
+    cache = _flat_tables(device, tables) if flat and n_q == 0 else None
+    for name, (values, dtype) in tables.items():
+        setattr(s, name, cache[name] if cache else wp.array(values, dtype=dtype, device=device))
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
-    flat = single and instances[0].kind == KIND_MESH and np.array_equal(
-        np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
     return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances),
                  sum(i.world_from_instance_end is not None for i in instances), flat)  # fmt: skip

@@ -46,7 +46,7 @@ def collect_leaves(tree, root):
     return np.array(slots), leaf_boxes
 
 
-@pytest.mark.parametrize("method", ["ploc", "lbvh"])
+@pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
 def test_tree_invariants_multi_segment(device, method):
     rng = np.random.default_rng(0)
     counts = [0, 1, 57, 2, 400]  # an empty mesh, a one-triangle mesh, ...
@@ -80,10 +80,11 @@ def test_ploc_sah_beats_lbvh_with_large_triangles(device):
     tris = np.concatenate([c + rng.normal(0, 0.02, (3000, 3, 3)), [[[-20, -20, -2], [20, -20, -2], [0, 20, -2]]]])
     lo, hi = tris.min(1).astype(np.float32), tris.max(1).astype(np.float32)
     seg = np.zeros(len(tris), np.int32)
-    sah = {m: tree_stats(t, int(t.roots.numpy()[0]))["sah"] for m in ("ploc", "lbvh")
+    sah = {m: tree_stats(t, int(t.roots.numpy()[0]))["sah"] for m in ("hploc", "ploc", "lbvh")
            for t in [boxes_tree(lo, hi, seg, 1, device, m)]}  # fmt: skip
-    assert sah["ploc"] < 0.5 * sah["lbvh"]
-    assert sah["ploc"] < 12.0  # recorded 7.2 (c_trav = c_isect = 1)
+    for m in ("hploc", "ploc"):
+        assert sah[m] < 0.5 * sah["lbvh"], m
+        assert sah[m] < 12.0, m  # recorded: ploc 2.15, hploc 2.14 (c_trav = c_isect = 1)
 
 
 def test_all_triangles_at_one_point(device):
@@ -193,7 +194,7 @@ def test_depth_limit_falls_back_to_shallower_trees(device):
 def test_reported_depth_bounds_the_tree(device):
     tris = np.random.default_rng(4).uniform(-1, 1, (3000, 3, 3)).astype(np.float32)
     lo, hi = tris.min(1), tris.max(1)
-    for method in ("ploc", "lbvh"):
+    for method in ("hploc", "ploc", "lbvh"):
         tree = boxes_tree(lo, hi, np.zeros(len(lo), np.int32), 1, device, method)
         assert tree_stats(tree, int(tree.roots.numpy()[0]))["depth"] <= tree.depth <= STACK_SIZE + 1
 
