@@ -17,7 +17,7 @@ from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, RR_EFFICIENCY,
-               RR_PROBABILITY, GroupAcc, IntegratorParams, add_emission, add_environment, deposit,
+               RR_PROBABILITY, EyeSample, GroupAcc, IntegratorParams, add_emission, add_environment, deposit,
                direct_lighting, eye_sample, hit_surface, offset_origin)
 
 wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
@@ -91,6 +91,20 @@ def path_escape(lights: LightTable, spectra: SpectrumTables, ip: IntegratorParam
     return st
 
 
+@wp.func
+def start_path(es: EyeSample) -> PathState:
+    st = PathState()
+    st.o = es.ray.o
+    st.d = es.ray.d
+    st.tmin = es.ray.tmin
+    st.tmax = es.ray.tmax
+    st.beta = wp.vec4(es.ray.weight)
+    st.specular = 1
+    st.alpha = 1.0
+    st.done = 1 - es.ray.valid
+    return st
+
+
 def make_render_path(general: int, groups: int):
     """The path kernel of one variant: general = the traversal mode (bvh_traverse MODE_*),
     groups = light groups kept (1 or MAX_GROUPS). Both are constants of the generated code, so
@@ -102,47 +116,52 @@ def make_render_path(general: int, groups: int):
     def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                     spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
                     film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-        """Samples tid * per_thread ... of the launch, one after the other. The vertex loop
-        is written out here, not in a @wp.func: a call that is not inlined copies every
-        scene struct (kilobytes) per vertex on cpu."""
+        """Samples tid * per_thread ... of the launch, one after the other, with path
+        regeneration: one loop iteration is one intersection, and a lane whose path ended
+        deposits it and starts its next sample before the warp's next intersection, so on the
+        GPU the lanes of a warp stay busy instead of idling until the warp's longest path ends.
+        (This shape, intersection code outside any branch, keeps 160 registers on sm_90; an
+        if/else around it took 214.) The vertex loop is written out here, not in a @wp.func: a
+        call that is not inlined copies every scene struct (kilobytes) per vertex on cpu."""
         first = wp.tid() * ip.per_thread
-        for s in range(first, wp.min(first + ip.per_thread, ip.count)):
-            es = eye_sample(cam, sampler, order, ip, s)
-            st = PathState()
-            st.o = es.ray.o
-            st.d = es.ray.d
-            st.tmin = es.ray.tmin
-            st.tmax = es.ray.tmax
-            st.beta = wp.vec4(es.ray.weight)
-            st.specular = 1
-            st.alpha = 1.0
-            st.done = 1 - es.ray.valid
-            while st.done == 0:
-                # one intersection: escape / emission / depth test / direct light / scatter
-                h = traverse(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time, 0, GENERAL)
-                if h.hit == 0 or h.t > st.tmax:
-                    st = path_escape(lights, spectra, ip, es.lam, st, NG)
+        end = wp.min(first + ip.per_thread, ip.count)
+        s = first - 1  # the sample in flight (none yet)
+        es = EyeSample()
+        st = PathState()
+        st.done = 1
+        while True:
+            while st.done != 0:  # deposit the finished sample, start the next (one call site each)
+                if s >= first:
+                    if es.ray.valid == 0:
+                        st.alpha = 0.0
+                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+                s = s + 1
+                if s >= end:
+                    return
+                es = eye_sample(cam, sampler, order, ip, s)
+                st = start_path(es)
+            # one intersection: escape / emission / depth test / direct light / scatter
+            h = traverse(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time, 0, GENERAL)
+            if h.hit == 0 or h.t > st.tmax:
+                st = path_escape(lights, spectra, ip, es.lam, st, NG)
+            else:
+                if st.length == 0:
+                    st.z = h.t
+                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
+                wo = -st.d
+                if st.specular != 0:
+                    st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)
+                if st.length == ip.max_depth:
+                    st.done = 1
                 else:
-                    if st.length == 0:
-                        st.z = h.t
-                    sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
-                    wo = -st.d
-                    if st.specular != 0:
-                        st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)
-                    if st.length == ip.max_depth:
-                        st.done = 1
-                    else:
-                        m = sp.material
-                        kd = material_albedo(mats, spectra, m, es.lam)
-                        dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
-                        if mats.kind[m] != MATERIAL_NULL:
-                            st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
-                                                     es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
-                                                     es.ray.time, st.beta, st.acc, GENERAL, NG)
-                        st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
-                        st.length = st.length + 1
-            if es.ray.valid == 0:
-                st.alpha = 0.0
-            deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+                    m = sp.material
+                    kd = material_albedo(mats, spectra, m, es.lam)
+                    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
+                    if mats.kind[m] != MATERIAL_NULL:
+                        st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
+                                                 es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
+                                                 es.ray.time, st.beta, st.acc, GENERAL, NG)
+                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
+                    st.length = st.length + 1
 
     return render_path

@@ -9,6 +9,7 @@ run as path, volume integrators are ignored (one warning each).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,8 +93,11 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
 
 # cpu: samples per kernel thread. A cpu launch runs its threads one after the other, each
 # first copying the kernel's arguments (several KB of structs); a few samples per thread
-# amortise that. GPUs want one sample per thread.
+# amortise that. On the GPU the path kernel regenerates (a lane whose path ended starts its
+# next sample at once), so a few samples per thread keep the warps full; LUXWARP_CUDA_SAMPLES_PER_THREAD
+# overrides it (benchmarks/render.py sweeps).
 CPU_SAMPLES_PER_THREAD = 16
+CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", "8"))
 
 
 def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int,
@@ -185,7 +189,7 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
         film.reject_warmup_done = int(done)
     count = order.shape[0] * spp
     cpu = wp.get_device(device).is_cpu
-    per_thread = CPU_SAMPLES_PER_THREAD if cpu else 1
+    per_thread = CPU_SAMPLES_PER_THREAD if cpu else CUDA_SAMPLES_PER_THREAD if settings.type != "directlighting" else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
     kernel = scene_kernel(settings, scene)
     wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
