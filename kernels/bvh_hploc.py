@@ -18,6 +18,8 @@ n + k the k-th inner node created; record k belongs to inner node n + k (collaps
 their records unused). Node ids and slot positions depend on thread timing, the tree does not.
 """
 
+import os
+
 import warp as wp
 
 from luxwarp.kernels.bvh_common import (box_area, encode_ref, int_bits_as_float, load_float_coherent,
@@ -25,18 +27,25 @@ from luxwarp.kernels.bvh_common import (box_area, encode_ref, int_bits_as_float,
 
 wp.set_module_options({"enable_backward": False})
 
-MAX_KEEP = wp.constant(8)  # clusters a range keeps at most (merging starts above)
-MIN_KEEP = wp.constant(4)  # clusters left after a merge event below a mesh root
-LIST = 16  # 2 * MAX_KEEP: the merge buffer holds both children's lists
+# LUXWARP_BVH_MAXREG=N caps the build kernel's registers on CUDA (occupancy experiments, benchmarks/bvh.py)
+BUILD_OPTIONS = {"cuda_max_registers": int(os.environ["LUXWARP_BVH_MAXREG"])} if os.environ.get("LUXWARP_BVH_MAXREG") else {}
+
+# clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
+# LUXWARP_BVH_KEEP="max,min" for experiments (8,4 and 4,2 gave SAH 4.10 / 4.13 on the benchmark mesh)
+_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "8,4").split(",")]
+MAX_KEEP = wp.constant(_KEEP[0])
+MIN_KEEP = wp.constant(_KEEP[1])
+LIST = 2 * _KEEP[0]  # the merge buffer holds both children's lists (at most 32: bit masks)
 vec_li = wp.types.vector(length=LIST, dtype=wp.int32)
 vec_lf = wp.types.vector(length=LIST, dtype=float)
+vec_leaf = wp.types.vector(length=16, dtype=wp.int32)
 
 
 # Uninitialised merge buffers: value-constructed vectors are zeroed, 12 x 16 stores per thread, most of
 # which stop at their first level.
 @wp.func_native(
-    """
-union Uninit { wp::vec_t<16, wp::int32> v; char c; CUDA_CALLABLE Uninit() {} };
+    f"""
+union Uninit {{ wp::vec_t<{LIST}, wp::int32> v; char c; CUDA_CALLABLE Uninit() {{}} }};
 Uninit u;
 return u.v;
 """
@@ -45,8 +54,8 @@ def new_list_i() -> vec_li: ...
 
 
 @wp.func_native(
-    """
-union Uninit { wp::vec_t<16, wp::float32> v; char c; CUDA_CALLABLE Uninit() {} };
+    f"""
+union Uninit {{ wp::vec_t<{LIST}, wp::float32> v; char c; CUDA_CALLABLE Uninit() {{}} }};
 Uninit u;
 return u.v;
 """
@@ -122,7 +131,7 @@ def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.in
     if c < n:
         order_out[first] = order[c]
         return
-    stack = new_list_i()
+    stack = vec_leaf()  # a collapsed subtree has at most MAX_LEAF_SIZE (15) leaves
     stack[0] = c
     top = int(1)
     k = int(0)
@@ -155,7 +164,7 @@ def cluster_hi(c: int, n: int, order: wp.array(dtype=wp.int32), prim_upper: wp.a
     return load_vec3_coherent(node_hi, c - n)
 
 
-@wp.kernel
+@wp.kernel(**BUILD_OPTIONS)
 def hploc_build(
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
