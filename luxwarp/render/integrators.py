@@ -98,6 +98,9 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
 # overrides it (benchmarks/render.py sweeps).
 CPU_SAMPLES_PER_THREAD = 16
 CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", "8"))
+# the path kernel: "classic" (shadow rays traced where they are made) or "unified" (one traversal call
+# site, one ray per loop iteration); LUXWARP_PATH_KERNEL for comparisons (benchmarks/render.py)
+PATH_KERNEL = os.environ.get("LUXWARP_PATH_KERNEL", "classic")
 
 
 def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int,
@@ -174,6 +177,8 @@ def integrator_kernel(kind: str, mode: int, groups: int):
     if key not in _KERNELS:
         if key[0] == "directlighting":
             from luxwarp.kernels.integrators.direct import make_render_direct as make
+        elif PATH_KERNEL == "unified":
+            from luxwarp.kernels.integrators.path import make_render_path_unified as make
         else:
             from luxwarp.kernels.integrators.path import make_render_path as make
         _KERNELS[key] = make(int(key[1]), key[2])
