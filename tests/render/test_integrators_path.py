@@ -191,3 +191,27 @@ def test_kernel_variants_render_the_same_image(tmp_path, device, monkeypatch, in
         np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref)
     monkeypatch.setattr(integrators, "contributions_per_sample", lambda scene: 8)  # the 8-group variant
     np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=None)[0]["default"], ref)
+
+
+NULL_AROUND_POINT_LIGHT = 'AttributeBegin\nMaterial "null"\nTranslate 1 -1 3\nShape "sphere" "float radius" [0.3]\nAttributeEnd'
+
+
+@pytest.mark.parametrize("integrator,extra", [
+    ('"path" "integer maxdepth" [6]', ""),
+    ('"path" "integer maxdepth" [5] "string lightstrategy" ["all"] "integer shadowraycount" [3]', ""),
+    ('"path" "integer maxdepth" [5] "string lightstrategy" ["one"] "integer shadowraycount" [2]', ""),
+    ('"path" "integer maxdepth" [5]', NULL_AROUND_POINT_LIGHT),
+])
+def test_unified_path_kernel_matches_classic(tmp_path, monkeypatch, integrator, extra):
+    """The one-traversal-site path kernel (shadow rays traced in loop iterations of their own) makes
+    the same film bit for bit: same rays, same dimensions, same order of the sums."""
+    import luxwarp.render.integrators as integrators
+
+    text = scene(f"SurfaceIntegrator {integrator}", extra)
+    films = {}
+    for kind in ("classic", "unified"):
+        monkeypatch.setattr(integrators, "PATH_KERNEL", kind)
+        monkeypatch.setattr(integrators, "_KERNELS", {})
+        films[kind] = render_text(text, tmp_path, "cpu", width=12, height=8, spp=4)[0]["default"]
+    np.testing.assert_array_equal(films["unified"], films["classic"])
+    assert films["classic"][..., 1].mean() > 0.0
