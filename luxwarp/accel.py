@@ -409,8 +409,7 @@ def _flat_tables(device, tables):
 def _finish(device, blas, meshes, quadrics, instances):
     import warp as wp
 
-    from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
-    from luxwarp.kernels.bvh_tree import Tree, build_tree
+    from luxwarp.kernels.bvh_tree import build_tree
 
     tree, tri_verts, tri_prim = blas
     if instances is None:
@@ -436,6 +435,11 @@ def _finish(device, blas, meshes, quadrics, instances):
     else:
         blas_lo = tree.seg_lower.numpy().astype(np.float64)
         blas_hi = tree.seg_upper.numpy().astype(np.float64)
+    flat = single and instances[0].kind == KIND_MESH and np.array_equal(
+        np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
+    if flat and n_q == 0 and str(wp.get_device(device)) in _FLAT_TABLES:  # the common scene: nothing to compute
+        return _accel_struct(device, tree, tri_verts, tri_prim, _single_leaf_tree(device), -(0 * 16 + 1) - 1,
+                             _FLAT_TABLES[str(wp.get_device(device))], meshes, instances, True)
     fwd, inv, motion, (m_time, m_tr, m_rot, m_sc, m_post), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
     if single:  # the instance tree is one leaf holding slot 0
         tlas = _single_leaf_tree(device)
@@ -452,22 +456,31 @@ def _finish(device, blas, meshes, quadrics, instances):
                           wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1,
                           max_depth=room)  # fmt: skip
         tlas_root = int(tlas.roots.numpy()[0])
-    flat = single and instances[0].kind == KIND_MESH and np.array_equal(
-        np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
     tables = {"inst_kind": (np.array([i.kind for i in instances] or [0], np.int32), wp.int32),
               "inst_geom": (np.array([i.geom for i in instances] or [0], np.int32), wp.int32),
               "inst_from_world": (inv.astype(np.float32), wp.mat44), "world_from_inst": (fwd.astype(np.float32), wp.mat44),
               "inst_motion": (motion, wp.int32), "motion_time": (m_time, wp.vec2), "motion_translate": (m_tr, wp.vec3),
               "motion_rotate": (m_rot, wp.quat), "motion_scale": (m_sc, wp.vec3), "motion_post": (m_post, wp.mat44),
               "quad_kind": (kinds, wp.int32), "quad_params": (params, float)}  # fmt: skip
+    if flat and n_q == 0:
+        arrays = _flat_tables(device, tables)
+    else:
+        arrays = {name: wp.array(values, dtype=dtype, device=device) for name, (values, dtype) in tables.items()}
+    return _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat)
+
+
+def _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat):
+    import warp as wp
+
+    from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
+
     s = AccelStruct()
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
     s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
     s.tlas_root = tlas_root
-    cache = _flat_tables(device, tables) if flat and n_q == 0 else None
-    for name, (values, dtype) in tables.items():
-        setattr(s, name, cache[name] if cache else wp.array(values, dtype=dtype, device=device))
+    for name, array in arrays.items():
+        setattr(s, name, array)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
-    return Accel(device, s, tree, tlas, len(meshes), n_i, sum(i.kind == KIND_QUADRIC for i in instances),
+    return Accel(device, s, tree, tlas, len(meshes), len(instances), sum(i.kind == KIND_QUADRIC for i in instances),
                  sum(i.world_from_instance_end is not None for i in instances), flat)  # fmt: skip
