@@ -107,25 +107,25 @@ def pair_area(xa: vec_lf, ya: vec_lf, za: vec_lf, xb: vec_lf, yb: vec_lf, zb: ve
 
 
 @wp.func
-def load_child_coherent(a: wp.array(dtype=wp.vec2i), i: int) -> wp.vec2i:
-    return wp.vec2i(load_int_coherent_2(a, i, 0), load_int_coherent_2(a, i, 1))
+def load_child_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec2i:
+    return wp.vec2i(load_info_coherent(a, i, 0), load_info_coherent(a, i, 1))
 
 
 @wp.func_native(
     """
 #if defined(__CUDA_ARCH__)
-return __ldcg((const int*)(a.data) + 2 * i + k);
+return __ldcg((const int*)(a.data) + 4 * i + k);
 #else
 return a.data[i][k];
 #endif
 """
 )
-def load_int_coherent_2(a: wp.array(dtype=wp.vec2i), i: int, k: int) -> int: ...
+def load_info_coherent(a: wp.array(dtype=wp.vec4i), i: int, k: int) -> int: ...
 
 
 @wp.func
 def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.int32),
-               node_child: wp.array(dtype=wp.vec2i), order_out: wp.array(dtype=wp.int32)):
+               node_info: wp.array(dtype=wp.vec4i), order_out: wp.array(dtype=wp.int32)):
     """Write the primitives of cluster c (a primitive, or a collapsed subtree of cnt <= 15) to slots
     first, first+1, ... in depth-first order."""
     if c < n:
@@ -142,7 +142,7 @@ def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.in
             order_out[first + k] = order[x]
             k += 1
         else:
-            ch = load_child_coherent(node_child, x - n)
+            ch = load_child_coherent(node_info, x - n)
             stack[top] = ch[1]
             stack[top + 1] = ch[0]
             top += 2
@@ -150,18 +150,18 @@ def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.in
 
 @wp.func
 def cluster_lo(c: int, n: int, order: wp.array(dtype=wp.int32), prim_lower: wp.array(dtype=wp.vec3),
-               node_lo: wp.array(dtype=wp.vec3)) -> wp.vec3:
+               node_box: wp.array(dtype=wp.vec3)) -> wp.vec3:
     if c < n:
         return prim_lower[order[c]]
-    return load_vec3_coherent(node_lo, c - n)
+    return load_vec3_coherent(node_box, c - n)
 
 
 @wp.func
 def cluster_hi(c: int, n: int, order: wp.array(dtype=wp.int32), prim_upper: wp.array(dtype=wp.vec3),
-               node_hi: wp.array(dtype=wp.vec3)) -> wp.vec3:
+               node_box: wp.array(dtype=wp.vec3)) -> wp.vec3:
     if c < n:
         return prim_upper[order[c]]
-    return load_vec3_coherent(node_hi, c - n)
+    return load_vec3_coherent(node_box, c - 1)  # upper corners at [n - 1 ..): index (c - n) + (n - 1)
 
 
 @wp.kernel(**BUILD_OPTIONS)
@@ -176,16 +176,12 @@ def hploc_build(
     c_isect: float,
     max_leaf: int,
     other: wp.array(dtype=wp.int32),  # n - 1, zeroed: range bound + 1 left by the first child to arrive
-    list_id: wp.array(dtype=wp.int32),  # n: a range [L, R] keeps its clusters at list_id[L ..]
-    list_len: wp.array(dtype=wp.int32),  # n: ... and their number at list_len[L]
+    lists: wp.array(dtype=wp.int32),  # 2n: a range [L, R] keeps its clusters at lists[L ..], their number at lists[n + L]
     counters: wp.array(dtype=wp.int32),  # zeroed: inner nodes created, slots used, depth
-    node_lo: wp.array(dtype=wp.vec3),  # inner node n + k at index k (n - 1 of each)
-    node_hi: wp.array(dtype=wp.vec3),
-    node_cost: wp.array(dtype=float),
-    node_count: wp.array(dtype=wp.int32),
-    node_depth: wp.array(dtype=wp.int32),  # inner levels of the subtree (0: a leaf)
-    node_child: wp.array(dtype=wp.vec2i),
-    node_collapse: wp.array(dtype=wp.int32),
+    node_box: wp.array(dtype=wp.vec3),  # inner node n + k: lower corner at k, upper at n - 1 + k
+    node_cost: wp.array(dtype=float),  # n - 1
+    node_info: wp.array(dtype=wp.vec4i),  # n - 1: (child 0, child 1, primitives, 2 depth + collapse); depth:
+    # inner levels of the subtree (0: a leaf), collapse: 1 if the subtree is one leaf
     nodes: wp.array(dtype=wp.vec4),  # the traversal records, 4 per inner node
     order_out: wp.array(dtype=wp.int32),
     roots: wp.array(dtype=wp.int32),  # per segment: encoded root reference
@@ -268,13 +264,10 @@ def hploc_build(
                 depth = int(0)
                 if collapse == 0:
                     depth = 1 + wp.max(dep[a], dep[b])
-                node_lo[x] = nlo
-                node_hi[x] = nhi
+                node_box[x] = nlo
+                node_box[n - 1 + x] = nhi
                 node_cost[x] = dec[0]
-                node_count[x] = c
-                node_depth[x] = depth
-                node_child[x] = wp.vec2i(ids[a], ids[b])
-                node_collapse[x] = collapse
+                node_info[x] = wp.vec4i(ids[a], ids[b], c, 2 * depth + collapse)
                 # entry a becomes the new node, entry b leaves (the last entry moves into its place)
                 ids[a] = n + x
                 cnt[a] = c
@@ -331,43 +324,43 @@ def hploc_build(
             need = int(0)
             for m in range(made):
                 x = first_node + m
-                if node_collapse[x] == 0:
-                    ch = node_child[x]
+                if node_info[x][3] & 1 == 0:
                     for s in range(2):
-                        if ch[s] < n:
+                        c = node_info[x][s]
+                        if c < n:
                             need += 1
-                        elif load_int_coherent(node_collapse, ch[s] - n) == 1:
-                            need += load_int_coherent(node_count, ch[s] - n)
+                        elif load_info_coherent(node_info, c - n, 3) & 1 == 1:
+                            need += load_info_coherent(node_info, c - n, 2)
             if root == 1:
                 if ids[0] < n:
                     need += 1
-                elif node_collapse[ids[0] - n] == 1:
-                    need += node_count[ids[0] - n]
+                elif node_info[ids[0] - n][3] & 1 == 1:
+                    need += node_info[ids[0] - n][2]
             slot = int(0)
             if need > 0:
                 slot = wp.atomic_add(counters, 1, need)
             for m in range(made):
                 x = first_node + m
-                if node_collapse[x] == 0:
-                    ch = node_child[x]
+                if node_info[x][3] & 1 == 0:
+                    ch = wp.vec2i(node_info[x][0], node_info[x][1])
                     e = wp.vec2i(0, 0)
                     for s in range(2):
                         c = ch[s]
                         if c < n:
-                            leaf_slots(c, n, 1, slot, order, node_child, order_out)
+                            leaf_slots(c, n, 1, slot, order, node_info, order_out)
                             e[s] = encode_ref(slot, 1)
                             slot += 1
-                        elif load_int_coherent(node_collapse, c - n) == 1:
-                            cc = load_int_coherent(node_count, c - n)
-                            leaf_slots(c, n, cc, slot, order, node_child, order_out)
+                        elif load_info_coherent(node_info, c - n, 3) & 1 == 1:
+                            cc = load_info_coherent(node_info, c - n, 2)
+                            leaf_slots(c, n, cc, slot, order, node_info, order_out)
                             e[s] = encode_ref(slot, cc)
                             slot += cc
                         else:
                             e[s] = c - n
-                    lo0 = cluster_lo(ch[0], n, order, prim_lower, node_lo)
-                    hi0 = cluster_hi(ch[0], n, order, prim_upper, node_hi)
-                    lo1 = cluster_lo(ch[1], n, order, prim_lower, node_lo)
-                    hi1 = cluster_hi(ch[1], n, order, prim_upper, node_hi)
+                    lo0 = cluster_lo(ch[0], n, order, prim_lower, node_box)
+                    hi0 = cluster_hi(ch[0], n, order, prim_upper, node_box)
+                    lo1 = cluster_lo(ch[1], n, order, prim_lower, node_box)
+                    hi1 = cluster_hi(ch[1], n, order, prim_upper, node_box)
                     nodes[4 * x + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
                     nodes[4 * x + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
                     nodes[4 * x + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
@@ -376,11 +369,11 @@ def hploc_build(
                 r = ids[0]
                 ref = int(0)
                 if r < n:
-                    leaf_slots(r, n, 1, slot, order, node_child, order_out)
+                    leaf_slots(r, n, 1, slot, order, node_info, order_out)
                     ref = encode_ref(slot, 1)
-                elif node_collapse[r - n] == 1:
-                    leaf_slots(r, n, node_count[r - n], slot, order, node_child, order_out)
-                    ref = encode_ref(slot, node_count[r - n])
+                elif node_info[r - n][3] & 1 == 1:
+                    leaf_slots(r, n, node_info[r - n][2], slot, order, node_info, order_out)
+                    ref = encode_ref(slot, node_info[r - n][2])
                 else:
                     ref = r - n
                 roots[int(seg_of(keys, lo_i, seg_shift))] = ref
@@ -388,14 +381,14 @@ def hploc_build(
                 return
         elif root == 1:  # a one-primitive mesh
             slot = wp.atomic_add(counters, 1, 1)
-            leaf_slots(ids[0], n, 1, slot, order, node_child, order_out)
+            leaf_slots(ids[0], n, 1, slot, order, node_info, order_out)
             roots[int(seg_of(keys, lo_i, seg_shift))] = encode_ref(slot, 1)
             wp.atomic_max(counters, 2, 1)
             return
         # ---- publish this range's clusters and climb (Apetrei: the second child to arrive goes on) ----
         for j in range(k):
-            list_id[lo_i + j] = ids[j]
-        list_len[lo_i] = k
+            lists[lo_i + j] = ids[j]
+        lists[n + lo_i] = k
         parent = int(0)
         left = int(0)
         if lo_i == 0:
@@ -426,9 +419,9 @@ def hploc_build(
             start = lo_i
             if side == 1:
                 start = split + 1
-            m = load_int_coherent(list_len, start)
+            m = load_int_coherent(lists, n + start)
             for j in range(m):
-                c = load_int_coherent(list_id, start + j)
+                c = load_int_coherent(lists, start + j)
                 ids[k] = c
                 blo = wp.vec3()
                 bhi = wp.vec3()
@@ -440,10 +433,10 @@ def hploc_build(
                     dep[k] = 0
                     cost[k] = c_isect * box_area(blo, bhi)
                 else:
-                    blo = load_vec3_coherent(node_lo, c - n)
-                    bhi = load_vec3_coherent(node_hi, c - n)
-                    cnt[k] = load_int_coherent(node_count, c - n)
-                    dep[k] = load_int_coherent(node_depth, c - n)
+                    blo = load_vec3_coherent(node_box, c - n)
+                    bhi = load_vec3_coherent(node_box, c - 1)
+                    cnt[k] = load_info_coherent(node_info, c - n, 2)
+                    dep[k] = load_info_coherent(node_info, c - n, 3) >> 1
                     cost[k] = load_float_coherent(node_cost, c - n)
                 xa[k] = blo[0]
                 ya[k] = blo[1]

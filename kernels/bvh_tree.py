@@ -176,11 +176,8 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
     wp.launch(bvh_hploc.hploc_build, n,
               inputs=[keys, order, lower, upper, n, seg_shift, *costs, wp.zeros(m, dtype=wp.int32, device=device),
-                      wp.empty(n, dtype=wp.int32, device=device), wp.empty(n, dtype=wp.int32, device=device), counters,
-                      wp.empty(m, dtype=wp.vec3, device=device), wp.empty(m, dtype=wp.vec3, device=device),
-                      wp.empty(m, dtype=float, device=device), wp.empty(m, dtype=wp.int32, device=device),
-                      wp.empty(m, dtype=wp.int32, device=device), wp.empty(m, dtype=wp.vec2i, device=device),
-                      wp.empty(m, dtype=wp.int32, device=device)],
+                      wp.empty(2 * n, dtype=wp.int32, device=device), counters, wp.empty(2 * m, dtype=wp.vec3, device=device),
+                      wp.empty(m, dtype=float, device=device), wp.empty(m, dtype=wp.vec4i, device=device)],
               outputs=[nodes, order_out, roots], device=device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     return Tree(nodes, order_out, roots, None, None, n, created), depth
