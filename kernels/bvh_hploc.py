@@ -22,6 +22,7 @@ import os
 
 import warp as wp
 
+from luxwarp.kernels.bvh_build import is_segment_range, segment_of
 from luxwarp.kernels.bvh_common import (box_area, encode_ref, int_bits_as_float, load_float_coherent,
                                         load_int_coherent, load_vec3_coherent, memory_fence, sah_collapse)
 
@@ -77,24 +78,6 @@ def split_before(keys: wp.array(dtype=wp.uint64), i: int, j: int) -> int:
     if ti != tj:
         return int(ti < tj)
     return int(i < j)
-
-
-@wp.func
-def seg_of(keys: wp.array(dtype=wp.uint64), i: int, seg_shift: int) -> wp.uint64:
-    return keys[i] >> wp.uint64(seg_shift)
-
-
-@wp.func
-def whole_segment(keys: wp.array(dtype=wp.uint64), n: int, lo: int, hi: int, seg_shift: int) -> int:
-    """1 if slots [lo, hi] are one whole segment (ranges never straddle two: keys carry the segment on top)."""
-    s = seg_of(keys, lo, seg_shift)
-    if lo > 0:
-        if seg_of(keys, lo - 1, seg_shift) == s:
-            return 0
-    if hi < n - 1:
-        if seg_of(keys, hi + 1, seg_shift) == s:
-            return 0
-    return 1
 
 
 @wp.func
@@ -218,7 +201,7 @@ def hploc_build(
     cost[0] = c_isect * box_area(lo, hi)
     k = int(1)
     while True:
-        root = whole_segment(keys, n, lo_i, hi_i, seg_shift)
+        root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)  # ranges never straddle meshes
         target = int(k)
         if root == 1:
             target = 1
@@ -227,19 +210,28 @@ def hploc_build(
         if target < k:
             # ---- a merge event: k - target merges, best pair first ----
             first_node = wp.atomic_add(counters, 0, k - target)
-            for a in range(k):
-                best = float(3.0e38)
-                bj = int(-1)
-                for b in range(k):
-                    if b != a:
-                        d = pair_area(xa, ya, za, xb, yb, zb, a, b)
-                        if d < best:
-                            best = d
-                            bj = b
-                nn[a] = bj
-                nd[a] = best
             made = int(0)
+            stale = (1 << k) - 1  # bit j: entry j's nearest neighbour is to be found (all, at first)
+            fresh = int(-1)  # the entry the last merge made (the others only compare with it)
             while k > target:
+                for j in range(k):
+                    if (stale >> j) & 1 == 1:
+                        best = float(3.0e38)
+                        bj = int(-1)
+                        for q in range(k):
+                            if q != j:
+                                d = pair_area(xa, ya, za, xb, yb, zb, j, q)
+                                if d < best:
+                                    best = d
+                                    bj = q
+                        nn[j] = bj
+                        nd[j] = best
+                    elif fresh >= 0:
+                        d = pair_area(xa, ya, za, xb, yb, zb, j, fresh)
+                        if d < nd[j]:
+                            nn[j] = fresh
+                            nd[j] = d
+                # the best pair (a mutual nearest pair), merged into entry a; entry b leaves
                 a = int(0)
                 for j in range(1, k):
                     if nd[j] < nd[a]:
@@ -268,7 +260,6 @@ def hploc_build(
                 node_box[n - 1 + x] = nhi
                 node_cost[x] = dec[0]
                 node_info[x] = wp.vec4i(ids[a], ids[b], c, 2 * depth + collapse)
-                # entry a becomes the new node, entry b leaves (the last entry moves into its place)
                 ids[a] = n + x
                 cnt[a] = c
                 dep[a] = depth
@@ -279,12 +270,12 @@ def hploc_build(
                 xb[a] = nhi[0]
                 yb[a] = nhi[1]
                 zb[a] = nhi[2]
-                last = k - 1
-                stale = int(0)  # bit j: entry j's nearest neighbour was a or b
+                stale = 1 << a
                 for j in range(k):
                     if nn[j] == a or nn[j] == b:
                         stale = stale | (1 << j)
-                if b != last:
+                last = k - 1
+                if b != last:  # the last entry moves into b's place
                     ids[b] = ids[last]
                     cnt[b] = cnt[last]
                     dep[b] = dep[last]
@@ -302,24 +293,7 @@ def hploc_build(
                         if nn[j] == last:
                             nn[j] = b
                 k = last
-                stale = stale | (1 << a)
-                for j in range(k):
-                    if (stale >> j) & 1 == 1:
-                        best = float(3.0e38)
-                        bj = int(-1)
-                        for q in range(k):
-                            if q != j:
-                                d = pair_area(xa, ya, za, xb, yb, zb, j, q)
-                                if d < best:
-                                    best = d
-                                    bj = q
-                        nn[j] = bj
-                        nd[j] = best
-                    else:
-                        d = pair_area(xa, ya, za, xb, yb, zb, j, a)
-                        if d < nd[j]:
-                            nn[j] = a
-                            nd[j] = d
+                fresh = a
             # ---- emit the records of this event's inner nodes; their leaf children get slots ----
             need = int(0)
             for m in range(made):
@@ -376,13 +350,13 @@ def hploc_build(
                     ref = encode_ref(slot, node_info[r - n][2])
                 else:
                     ref = r - n
-                roots[int(seg_of(keys, lo_i, seg_shift))] = ref
+                roots[segment_of(keys, lo_i, seg_shift)] = ref
                 wp.atomic_max(counters, 2, dep[0] + 1)
                 return
         elif root == 1:  # a one-primitive mesh
             slot = wp.atomic_add(counters, 1, 1)
             leaf_slots(ids[0], n, 1, slot, order, node_info, order_out)
-            roots[int(seg_of(keys, lo_i, seg_shift))] = encode_ref(slot, 1)
+            roots[segment_of(keys, lo_i, seg_shift)] = encode_ref(slot, 1)
             wp.atomic_max(counters, 2, 1)
             return
         # ---- publish this range's clusters and climb (Apetrei: the second child to arrive goes on) ----
