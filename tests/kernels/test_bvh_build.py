@@ -199,9 +199,12 @@ def test_reported_depth_bounds_the_tree(device):
         assert tree_stats(tree, int(tree.roots.numpy()[0]))["depth"] <= tree.depth <= STACK_SIZE + 1
 
 
-def test_stalled_ploc_falls_back_to_lbvh(device):
+@pytest.mark.parametrize("method", ["ploc", "hploc"])
+def test_stalled_ploc_falls_back_to_lbvh(device, monkeypatch, method):
     """Tiny triangles along a diagonal at geometric spacing: PLOC stalls (MAX_PLOC_ROUNDS) and the build
-    goes on as LBVH instead of failing; hits stay exact."""
+    goes on as LBVH instead of failing; the one-launch build takes the same input in one pass (or its depth
+    fallback). Either way the stack bound holds and hits stay exact."""
+    monkeypatch.setenv("LUXWARP_BVH_METHOD", method)
     n = 4000
     c = (1.02 ** -np.arange(n))[:, None] * np.ones(3)
     tris = (c[:, None, :] + np.array([[0, 0, 0], [1e-9, 0, 0], [0, 1e-9, 0]])[None] * c[:, None, :1]).astype(np.float32)
