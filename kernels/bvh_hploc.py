@@ -211,13 +211,13 @@ def hploc_build(
             # ---- a merge event: k - target merges, best pair first ----
             first_node = wp.atomic_add(counters, 0, k - target)
             made = int(0)
-            stale = (1 << k) - 1  # bit j: entry j's nearest neighbour is to be found (all, at first)
+            stale = int(-1)  # bit j: entry j's nearest neighbour is to be found (all, at first; k may be 32)
             fresh = int(-1)  # the entry the last merge made (the others only compare with it)
             while k > target:
                 for j in range(k):
                     if (stale >> j) & 1 == 1:
-                        best = float(3.0e38)
-                        bj = int(-1)
+                        bj = wp.where(j == 0, 1, 0)  # a real neighbour from the start: boxes of
+                        best = pair_area(xa, ya, za, xb, yb, zb, j, bj)  # area >= 3e38 (or inf) still pair
                         for q in range(k):
                             if q != j:
                                 d = pair_area(xa, ya, za, xb, yb, zb, j, q)

@@ -130,6 +130,20 @@ def test_huge_and_tiny_triangles(device):
     assert accel.overflow_count() == 0
 
 
+@pytest.mark.parametrize("method", ["hploc", "lbvh"])
+def test_boxes_of_huge_area(device, method):
+    """Boxes whose pair areas overflow every finite bound (1e19 wide: area ~1e38+): every primitive still
+    lands in exactly one leaf (a nearest-neighbour search seeded with 3e38 found no neighbour and merged
+    garbage, writing past the slot array)."""
+    lo = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 0, 1], [0, 3, 2]], np.float32)
+    hi = lo + 0.5
+    hi[1] = [2e19, 2e19, 1.5]
+    hi[3] = [4e19, 1.0, 3e19]
+    tree = boxes_tree(lo, hi, np.zeros(len(lo), np.int32), 1, device, method)
+    slots, _ = collect_leaves(tree, int(tree.roots.numpy()[0]))
+    assert sorted(tree.order.numpy()[slots].tolist()) == list(range(len(lo)))
+
+
 def test_lbvh_depth_bound_by_construction(device):
     """Keys identical except in the last bit of a long chain: the Karras tree depth stays <= 64 + log2(n)."""
     n = 4096
