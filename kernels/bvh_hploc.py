@@ -34,6 +34,8 @@ BUILD_OPTIONS = {"cuda_max_registers": int(os.environ["LUXWARP_BVH_MAXREG"])} if
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments (8,4 and 4,2 gave SAH 4.10 / 4.13 on the benchmark mesh)
 _KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "8,4").split(",")]
+if not 1 <= _KEEP[1] <= _KEEP[0] <= 16:
+    raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 16 (the 32-bit masks of the merge buffer)")
 MAX_KEEP = wp.constant(_KEEP[0])
 MIN_KEEP = wp.constant(_KEEP[1])
 LIST = 2 * _KEEP[0]  # the merge buffer holds both children's lists (at most 32: bit masks)
