@@ -109,9 +109,9 @@ def load_info_coherent(a: wp.array(dtype=wp.vec4i), i: int, k: int) -> int: ...
 
 
 @wp.func
-def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.int32),
-               node_info: wp.array(dtype=wp.vec4i), order_out: wp.array(dtype=wp.int32)):
-    """Write the primitives of cluster c (a primitive, or a collapsed subtree of cnt <= 15) to slots
+def leaf_slots(c: int, n: int, first: int, order: wp.array(dtype=wp.int32), node_info: wp.array(dtype=wp.vec4i),
+               order_out: wp.array(dtype=wp.int32)):
+    """Write the primitives of cluster c (a primitive, or a collapsed subtree of <= 15) to slots
     first, first+1, ... in depth-first order."""
     if c < n:
         order_out[first] = order[c]
@@ -131,6 +131,28 @@ def leaf_slots(c: int, n: int, cnt: int, first: int, order: wp.array(dtype=wp.in
             stack[top] = ch[1]
             stack[top + 1] = ch[0]
             top += 2
+
+
+@wp.func
+def leaf_size(c: int, n: int, node_info: wp.array(dtype=wp.vec4i)) -> int:
+    """Slots cluster c takes as a leaf: 1 for a primitive, its count for a collapsed node, 0 for an
+    inner node (which has its own record)."""
+    if c < n:
+        return 1
+    if load_info_coherent(node_info, c - n, 3) & 1 == 1:
+        return load_info_coherent(node_info, c - n, 2)
+    return 0
+
+
+@wp.func
+def cluster_ref(c: int, n: int, slot: int, order: wp.array(dtype=wp.int32), node_info: wp.array(dtype=wp.vec4i),
+                order_out: wp.array(dtype=wp.int32)) -> int:
+    """The encoded reference to cluster c; a leaf's primitives go to slots slot, slot + 1, ..."""
+    size = leaf_size(c, n, node_info)
+    if size == 0:
+        return c - n
+    leaf_slots(c, n, slot, order, node_info, order_out)
+    return encode_ref(slot, size)
 
 
 @wp.func
@@ -209,10 +231,11 @@ def hploc_build(
             target = 1
         elif k > MAX_KEEP:
             target = MIN_KEEP
+        first_node = int(0)
+        made = int(0)
         if target < k:
             # ---- a merge event: k - target merges, best pair first ----
             first_node = wp.atomic_add(counters, 0, k - target)
-            made = int(0)
             stale = int(-1)  # bit j: entry j's nearest neighbour is to be found (all, at first; k may be 32)
             fresh = int(-1)  # the entry the last merge made (the others only compare with it)
             while k > target:
@@ -296,22 +319,15 @@ def hploc_build(
                             nn[j] = b
                 k = last
                 fresh = a
-            # ---- emit the records of this event's inner nodes; their leaf children get slots ----
+        if made > 0 or root == 1:
+            # ---- emit the records of this event's inner nodes; their leaf children (and a leaf root) get slots ----
             need = int(0)
             for m in range(made):
                 x = first_node + m
                 if node_info[x][3] & 1 == 0:
-                    for s in range(2):
-                        c = node_info[x][s]
-                        if c < n:
-                            need += 1
-                        elif load_info_coherent(node_info, c - n, 3) & 1 == 1:
-                            need += load_info_coherent(node_info, c - n, 2)
+                    need += leaf_size(node_info[x][0], n, node_info) + leaf_size(node_info[x][1], n, node_info)
             if root == 1:
-                if ids[0] < n:
-                    need += 1
-                elif node_info[ids[0] - n][3] & 1 == 1:
-                    need += node_info[ids[0] - n][2]
+                need += leaf_size(ids[0], n, node_info)
             slot = int(0)
             if need > 0:
                 slot = wp.atomic_add(counters, 1, need)
@@ -319,20 +335,10 @@ def hploc_build(
                 x = first_node + m
                 if node_info[x][3] & 1 == 0:
                     ch = wp.vec2i(node_info[x][0], node_info[x][1])
-                    e = wp.vec2i(0, 0)
-                    for s in range(2):
-                        c = ch[s]
-                        if c < n:
-                            leaf_slots(c, n, 1, slot, order, node_info, order_out)
-                            e[s] = encode_ref(slot, 1)
-                            slot += 1
-                        elif load_info_coherent(node_info, c - n, 3) & 1 == 1:
-                            cc = load_info_coherent(node_info, c - n, 2)
-                            leaf_slots(c, n, cc, slot, order, node_info, order_out)
-                            e[s] = encode_ref(slot, cc)
-                            slot += cc
-                        else:
-                            e[s] = c - n
+                    e0 = cluster_ref(ch[0], n, slot, order, node_info, order_out)
+                    slot += leaf_size(ch[0], n, node_info)
+                    e1 = cluster_ref(ch[1], n, slot, order, node_info, order_out)
+                    slot += leaf_size(ch[1], n, node_info)
                     lo0 = cluster_lo(ch[0], n, order, prim_lower, node_box)
                     hi0 = cluster_hi(ch[0], n, order, prim_upper, node_box)
                     lo1 = cluster_lo(ch[1], n, order, prim_lower, node_box)
@@ -340,27 +346,11 @@ def hploc_build(
                     nodes[4 * x + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
                     nodes[4 * x + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
                     nodes[4 * x + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
-                    nodes[4 * x + 3] = wp.vec4(int_bits_as_float(e[0]), int_bits_as_float(e[1]), 0.0, 0.0)
+                    nodes[4 * x + 3] = wp.vec4(int_bits_as_float(e0), int_bits_as_float(e1), 0.0, 0.0)
             if root == 1:
-                r = ids[0]
-                ref = int(0)
-                if r < n:
-                    leaf_slots(r, n, 1, slot, order, node_info, order_out)
-                    ref = encode_ref(slot, 1)
-                elif node_info[r - n][3] & 1 == 1:
-                    leaf_slots(r, n, node_info[r - n][2], slot, order, node_info, order_out)
-                    ref = encode_ref(slot, node_info[r - n][2])
-                else:
-                    ref = r - n
-                roots[segment_of(keys, lo_i, seg_shift)] = ref
+                roots[segment_of(keys, lo_i, seg_shift)] = cluster_ref(ids[0], n, slot, order, node_info, order_out)
                 wp.atomic_max(counters, 2, dep[0] + 1)
                 return
-        elif root == 1:  # a one-primitive mesh
-            slot = wp.atomic_add(counters, 1, 1)
-            leaf_slots(ids[0], n, 1, slot, order, node_info, order_out)
-            roots[segment_of(keys, lo_i, seg_shift)] = encode_ref(slot, 1)
-            wp.atomic_max(counters, 2, 1)
-            return
         # ---- publish this range's clusters and climb (Apetrei: the second child to arrive goes on) ----
         for j in range(k):
             lists[lo_i + j] = ids[j]
@@ -399,18 +389,13 @@ def hploc_build(
             for j in range(m):
                 c = load_int_coherent(lists, start + j)
                 ids[k] = c
-                blo = wp.vec3()
-                bhi = wp.vec3()
+                blo = cluster_lo(c, n, order, prim_lower, node_box)
+                bhi = cluster_hi(c, n, order, prim_upper, node_box)
                 if c < n:
-                    pc = order[c]
-                    blo = prim_lower[pc]
-                    bhi = prim_upper[pc]
                     cnt[k] = 1
                     dep[k] = 0
                     cost[k] = c_isect * box_area(blo, bhi)
                 else:
-                    blo = load_vec3_coherent(node_box, c - n)
-                    bhi = load_vec3_coherent(node_box, c - 1)
                     cnt[k] = load_info_coherent(node_info, c - n, 2)
                     dep[k] = load_info_coherent(node_info, c - n, 3) >> 1
                     cost[k] = load_float_coherent(node_cost, c - n)
