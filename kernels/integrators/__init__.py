@@ -161,10 +161,9 @@ def surface_material(sc: SceneShading, inst: int, geom: int, prim: int, kind: in
 
 @wp.func
 def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, d: wp.vec3,
-               dist: float, time: float, general: int) -> int:
+               tmax: float, time: float, general: int) -> int:
     """1 if nothing but null surfaces lies on the segment (shadow rays pass null).
     general: 0 for scenes of static meshes only (kernel variant constant, see traverse)."""
-    tmax = wp.where(dist >= FAR, FAR, dist * (1.0 - 1.0e-4) - ray_eps(o))
     if sc.has_null == 0:
         return 1 - traverse(accel, o, d, 0.0, tmax, time, 1, general).hit
     t0 = float(0.0)
@@ -178,25 +177,58 @@ def unoccluded(accel: Accel, sc: SceneShading, mats: MaterialTable, o: wp.vec3, 
     return 0
 
 
+@wp.struct
+class ShadowRay:
+    o: wp.vec3
+    d: wp.vec3
+    tmax: float
+    c: wp.vec4  # Le f |cos| / pdf if unoccluded (unweighted by the strategy)
+    light: int
+    valid: int  # 0: the ray carries nothing (no light sample, or f Le = 0): not traced
+
+
 @wp.func
-def shadow_contribution(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                        spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
-                        dim: int, l: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3,
-                        lam: wp.vec4, time: float, general: int) -> wp.vec4:
-    """Le f |cos| / pdf of one shadow ray towards light l (unweighted by the strategy)."""
-    ls = sample_light(lights, sc, spectra, l, sp.p, lam, sampler_get_keyed(sampler, key, index, dim + 1),
-                      sampler_get_keyed(sampler, key, index, dim + 2),
-                      sampler_get_keyed(sampler, key, index, dim + 3))
+def shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
+               sampler: SamplerParams, key: wp.uint32, index: int, d0: int, k: int, p: wp.vec3,
+               ng: wp.vec3, ns: wp.vec3, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4) -> ShadowRay:
+    """Shadow ray k of the vertex at p, from dimensions d0 .. d0 + 3: the light ('all': k / n, else
+    picked uniformly), its sample and the BSDF towards it."""
+    sr = ShadowRay()
+    n = lights.shadow_rays
+    sr.light = k / n
+    if lights.strategy != STRATEGY_ALL:
+        u = sampler_get_keyed(sampler, key, index, d0)
+        sr.light = wp.min(int(u * float(lights.count)), lights.count - 1)
+    ls = sample_light(lights, sc, spectra, sr.light, p, lam, sampler_get_keyed(sampler, key, index, d0 + 1),
+                      sampler_get_keyed(sampler, key, index, d0 + 2),
+                      sampler_get_keyed(sampler, key, index, d0 + 3))
     if ls.valid == 0:
-        return wp.vec4(0.0)
-    f = bsdf_eval(mats, m, kd, sp.ns, sp.ng, wo, ls.wi)
-    c = wp.cw_mul(f, ls.value)
+        return sr
+    c = wp.cw_mul(bsdf_eval(mats, m, kd, ns, ng, wo, ls.wi), ls.value)
     if c[0] + c[1] + c[2] + c[3] <= 0.0:
-        return wp.vec4(0.0)
-    o = offset_origin(sp.p, sp.ng, ls.wi)
-    if unoccluded(accel, sc, mats, o, ls.wi, ls.dist, time, general) == 0:
-        return wp.vec4(0.0)
-    return c
+        return sr
+    sr.o = offset_origin(p, ng, ls.wi)
+    sr.d = ls.wi
+    sr.tmax = wp.where(ls.dist >= FAR, FAR, ls.dist * (1.0 - 1.0e-4) - ray_eps(sr.o))
+    sr.c = c
+    sr.valid = 1
+    return sr
+
+
+@wp.func
+def strategy_rays(lights: LightTable) -> int:
+    """Shadow rays per vertex: shadowraycount ('one'), or that many per light ('all')."""
+    if lights.strategy == STRATEGY_ALL:
+        return lights.count * lights.shadow_rays
+    return lights.shadow_rays
+
+
+@wp.func
+def strategy_weight(lights: LightTable) -> float:
+    """Weight of each shadow ray: 1/n ('all'), nLights/n ('one')."""
+    if lights.strategy == STRATEGY_ALL:
+        return 1.0 / float(lights.shadow_rays)
+    return float(lights.count) / float(lights.shadow_rays)
 
 
 @wp.func
@@ -208,24 +240,18 @@ def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights:
     'one' (each ray picks a light uniformly, x nLights/n), 0.8's EstimateDirect
     without MIS (matte is purely diffuse). Shadow ray k uses dimensions
     dim + SHADOW_DIMS k ('all': k = light x n + ray). One loop, one call of
-    shadow_contribution: the compiler inlines it (no copies of the big structs)."""
-    n = lights.shadow_rays
+    shadow_ray and unoccluded: the compiler inlines them (no copies of the big structs)."""
     if lights.count == 0:
         return acc
-    rays = n
-    w = float(lights.count) / float(n)
-    if lights.strategy == STRATEGY_ALL:
-        rays = lights.count * n
-        w = 1.0 / float(n)
-    for k in range(rays):
-        d0 = dim + SHADOW_DIMS * k
-        l = k / n
-        if lights.strategy != STRATEGY_ALL:
-            u = sampler_get_keyed(sampler, key, index, d0)
-            l = wp.min(int(u * float(lights.count)), lights.count - 1)
-        c = shadow_contribution(accel, sc, mats, lights, spectra, sampler, key, index, d0,
-                                l, sp, m, kd, wo, lam, time, general)
-        acc = add_group(acc, lights.group[l], wp.cw_mul(beta, c) * w, ng)
+    w = strategy_weight(lights)
+    for k in range(strategy_rays(lights)):
+        sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, dim + SHADOW_DIMS * k, k, sp.p, sp.ng,
+                        sp.ns, m, kd, wo, lam)
+        c = wp.vec4(0.0)
+        if sr.valid != 0:
+            if unoccluded(accel, sc, mats, sr.o, sr.d, sr.tmax, time, general) != 0:
+                c = sr.c
+        acc = add_group(acc, lights.group[sr.light], wp.cw_mul(beta, c) * w, ng)
     return acc
 
 

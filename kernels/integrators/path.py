@@ -10,8 +10,8 @@ import warp as wp
 from ..bvh_traverse import Accel, traverse
 from ..camera import CameraParams
 from ..film import FilmDevice
-from ..lights import STRATEGY_ALL, LightTable, sample_light
-from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_eval, bsdf_sample,
+from ..lights import LightTable
+from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_sample,
                          material_albedo)
 from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
@@ -19,7 +19,7 @@ from ..spectrum import SpectrumTables, spectrum_mean
 from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, MAX_NULL_CROSSINGS, RR_EFFICIENCY,
                RR_PROBABILITY, SHADOW_DIMS, EyeSample, GroupAcc, IntegratorParams, add_emission, add_environment,
                add_group, deposit, direct_lighting, eye_sample, hit_surface, offset_origin, ray_eps,
-               surface_material)
+               shadow_ray, strategy_rays, strategy_weight, surface_material)
 
 wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
 
@@ -135,33 +135,24 @@ class ShadowState:
 def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
                     sampler: SamplerParams, key: wp.uint32, index: int, lam: wp.vec4,
                     sh: ShadowState) -> ShadowState:
-    """The next shadow ray of the vertex with a non-zero contribution (direct_lighting's rays in
-    the same order, with the same dimensions), or active = 0 when none is left."""
+    """The next shadow ray of the vertex that carries something (direct_lighting's rays in the same
+    order, with the same dimensions), or active = 0 when none is left."""
     sh.active = 0
-    n = lights.shadow_rays
     while sh.k < sh.rays:
         k = sh.k
         sh.k = k + 1
-        d0 = sh.dim + SHADOW_DIMS * k
-        l = k / n
-        if lights.strategy != STRATEGY_ALL:
-            u = sampler_get_keyed(sampler, key, index, d0)
-            l = wp.min(int(u * float(lights.count)), lights.count - 1)
-        ls = sample_light(lights, sc, spectra, l, sh.p, lam, sampler_get_keyed(sampler, key, index, d0 + 1),
-                          sampler_get_keyed(sampler, key, index, d0 + 2),
-                          sampler_get_keyed(sampler, key, index, d0 + 3))
-        if ls.valid != 0:
-            c = wp.cw_mul(bsdf_eval(mats, sh.m, sh.kd, sh.ns, sh.ng, sh.wo, ls.wi), ls.value)
-            if c[0] + c[1] + c[2] + c[3] > 0.0:
-                sh.o = offset_origin(sh.p, sh.ng, ls.wi)
-                sh.d = ls.wi
-                sh.t0 = 0.0
-                sh.tmax = wp.where(ls.dist >= FAR, FAR, ls.dist * (1.0 - 1.0e-4) - ray_eps(sh.o))
-                sh.c = wp.cw_mul(sh.beta, c) * sh.w
-                sh.group = lights.group[l]
-                sh.crossings = 0
-                sh.active = 1
-                return sh
+        sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, sh.dim + SHADOW_DIMS * k, k, sh.p, sh.ng,
+                        sh.ns, sh.m, sh.kd, sh.wo, lam)
+        if sr.valid != 0:
+            sh.o = sr.o
+            sh.d = sr.d
+            sh.t0 = 0.0
+            sh.tmax = sr.tmax
+            sh.c = wp.cw_mul(sh.beta, sr.c) * sh.w
+            sh.group = lights.group[sr.light]
+            sh.crossings = 0
+            sh.active = 1
+            return sh
     return sh
 
 
@@ -252,11 +243,8 @@ def make_render_path_unified(general: int, groups: int):
                         sh.m = m
                         sh.dim = dim + BOUNCE_DIMS
                         sh.k = 0
-                        sh.rays = lights.shadow_rays
-                        sh.w = float(lights.count) / float(lights.shadow_rays)
-                        if lights.strategy == STRATEGY_ALL:
-                            sh.rays = lights.count * lights.shadow_rays
-                            sh.w = 1.0 / float(lights.shadow_rays)
+                        sh.rays = strategy_rays(lights)
+                        sh.w = strategy_weight(lights)
                         sh.path_ended = 0
                         sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh)
                     st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
