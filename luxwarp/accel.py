@@ -394,16 +394,33 @@ def _single_leaf_tree(device):
     return _SINGLE_LEAF[key]
 
 
-def _flat_tables(device, tables):
+def _flat_tables(device):
     """The instance tables of a one-mesh, identity-instance scene are the same for every such Accel:
-    uploaded once per device (read-only on the device), which spares a build a dozen small copies."""
+    made and uploaded once per device (read-only on the device), which spares a build a dozen small copies."""
     import warp as wp
 
     key = str(wp.get_device(device))
     if key not in _FLAT_TABLES:
-        _FLAT_TABLES[key] = {name: wp.array(values, dtype=dtype, device=device)
-                             for name, (values, dtype) in tables.items()}  # fmt: skip
+        insts = [InstanceInput(0, np.eye(4))]
+        box = np.zeros((1, 3))
+        fwd, inv, motion, motion_arrays, _, _ = _instance_tables(insts, box, box, box, box)
+        _FLAT_TABLES[key] = _table_arrays(device, insts, fwd, inv, motion, motion_arrays, np.zeros(1, np.int32),
+                                          np.zeros((1, 8), np.float32))  # fmt: skip
     return _FLAT_TABLES[key]
+
+
+def _table_arrays(device, instances, fwd, inv, motion, motion_arrays, kinds, params):
+    """The Accel struct's instance, motion and quadric tables on the device."""
+    import warp as wp
+
+    m_time, m_tr, m_rot, m_sc, m_post = motion_arrays
+    tables = {"inst_kind": (np.array([i.kind for i in instances] or [0], np.int32), wp.int32),
+              "inst_geom": (np.array([i.geom for i in instances] or [0], np.int32), wp.int32),
+              "inst_from_world": (inv.astype(np.float32), wp.mat44), "world_from_inst": (fwd.astype(np.float32), wp.mat44),
+              "inst_motion": (motion, wp.int32), "motion_time": (m_time, wp.vec2), "motion_translate": (m_tr, wp.vec3),
+              "motion_rotate": (m_rot, wp.quat), "motion_scale": (m_sc, wp.vec3), "motion_post": (m_post, wp.mat44),
+              "quad_kind": (kinds, wp.int32), "quad_params": (params, float)}  # fmt: skip
+    return {name: wp.array(values, dtype=dtype, device=device) for name, (values, dtype) in tables.items()}
 
 
 def _finish(device, blas, meshes, quadrics, instances):
@@ -437,10 +454,10 @@ def _finish(device, blas, meshes, quadrics, instances):
         blas_hi = tree.seg_upper.numpy().astype(np.float64)
     flat = single and instances[0].kind == KIND_MESH and np.array_equal(
         np.asarray(instances[0].world_from_instance, np.float64), np.eye(4))
-    if flat and n_q == 0 and str(wp.get_device(device)) in _FLAT_TABLES:  # the common scene: nothing to compute
+    if flat and n_q == 0:  # the common scene: its tables are constants
         return _accel_struct(device, tree, tri_verts, tri_prim, _single_leaf_tree(device), -(0 * 16 + 1) - 1,
-                             _FLAT_TABLES[str(wp.get_device(device))], meshes, instances, True)
-    fwd, inv, motion, (m_time, m_tr, m_rot, m_sc, m_post), lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
+                             _flat_tables(device), meshes, instances, True)
+    fwd, inv, motion, motion_arrays, lows, highs = _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi)
     if single:  # the instance tree is one leaf holding slot 0
         tlas = _single_leaf_tree(device)
         tlas_root = -(0 * 16 + 1) - 1
@@ -456,16 +473,7 @@ def _finish(device, blas, meshes, quadrics, instances):
                           wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1,
                           max_depth=room)  # fmt: skip
         tlas_root = int(tlas.roots.numpy()[0])
-    tables = {"inst_kind": (np.array([i.kind for i in instances] or [0], np.int32), wp.int32),
-              "inst_geom": (np.array([i.geom for i in instances] or [0], np.int32), wp.int32),
-              "inst_from_world": (inv.astype(np.float32), wp.mat44), "world_from_inst": (fwd.astype(np.float32), wp.mat44),
-              "inst_motion": (motion, wp.int32), "motion_time": (m_time, wp.vec2), "motion_translate": (m_tr, wp.vec3),
-              "motion_rotate": (m_rot, wp.quat), "motion_scale": (m_sc, wp.vec3), "motion_post": (m_post, wp.mat44),
-              "quad_kind": (kinds, wp.int32), "quad_params": (params, float)}  # fmt: skip
-    if flat and n_q == 0:
-        arrays = _flat_tables(device, tables)
-    else:
-        arrays = {name: wp.array(values, dtype=dtype, device=device) for name, (values, dtype) in tables.items()}
+    arrays = _table_arrays(device, instances, fwd, inv, motion, motion_arrays, kinds, params)
     return _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat)
 
 
