@@ -90,21 +90,13 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
     tree = None
-    if method == "hploc" and n > 1:
-        tree, depth = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
-        if depth > max_depth:
+    if method in ("hploc", "ploc") and n > 1:
+        if method == "hploc":
+            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases)
+        else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
+            tree = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
+        if tree is not None and tree.depth > max_depth:
             tree = None
-        else:
-            tree.depth = depth
-        if phases:
-            phases.mark("hploc")
-            phases.report(f"depth {depth}")
-    if method == "ploc" and n > 1:
-        tree, depth = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
-        if tree is None or depth > max_depth:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
-            tree = None
-        else:
-            tree.depth = depth
     if tree is None:
         tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
         if tree.depth > max_depth:  # adversarial input (e.g. long runs of equal Morton codes)
@@ -167,7 +159,7 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, order, roots, None, None, n, n - 1, depth)
 
 
-def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):
     """One launch (bvh_hploc.py) builds, collapses and lays out the tree; one read-back (depth)."""
     m = n - 1
     counters = wp.zeros(4, dtype=wp.int32, device=device)
@@ -180,7 +172,10 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
                       wp.empty(m, dtype=float, device=device), wp.empty(m, dtype=wp.vec4i, device=device)],
               outputs=[nodes, order_out, roots], device=device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
-    return Tree(nodes, order_out, roots, None, None, n, created), depth
+    if phases:
+        phases.mark("hploc")
+        phases.report(f"depth {depth}")
+    return Tree(nodes, order_out, roots, None, None, n, created, depth)
 
 
 def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,
@@ -240,7 +235,7 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
                 scan_in, scan_out = keep_flag[:bound], keep_scan[:bound]
             done = merges == 0  # only whole segments are left (more segments than TAIL_CLUSTERS)
             if n_rounds >= MAX_PLOC_ROUNDS:  # stalled (pathological input): the caller uses LBVH
-                return None, 1 << 30
+                return None
     cur = clusters[n_rounds % 2]
     state = states[n_rounds % 2]
     node_offset = wp.empty(total, dtype=wp.int32, device=device)
@@ -281,7 +276,7 @@ def _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases
     if phases:
         phases.mark("offsets+layout")
         phases.report(f"depth {depth}")
-    return Tree(nodes, final_order, roots, None, None, n, created), depth
+    return Tree(nodes, final_order, roots, None, None, n, created, depth)
 
 
 def tree_to_numpy(tree):
