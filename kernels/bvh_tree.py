@@ -6,6 +6,7 @@ segment, per-segment box). Used for both levels: triangles of all meshes, and in
 from dataclasses import dataclass
 
 import os
+import threading
 import time
 
 import numpy as np
@@ -19,6 +20,38 @@ EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primit
 MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
 SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
+
+
+SCRATCH_LIMIT = 1 << 20  # builds up to this many primitives keep their scratch arrays for the next build
+
+
+def scratch(name, n, dtype, device, zero=False):
+    """A work array of n elements that the next build of the same size (same device and thread) reuses:
+    never part of a result, so a later build may overwrite it (launches are stream-ordered). Small builds
+    are dominated by host overhead, where each new array costs about as much as a launch."""
+    if n > SCRATCH_LIMIT:
+        return (wp.zeros if zero else wp.empty)(n, dtype=dtype, device=device)
+    key = (name, str(device), threading.get_ident())
+    a = _SCRATCH.get(key)
+    if a is None or a.shape[0] != n or a.dtype != dtype:
+        a = _SCRATCH[key] = wp.empty(n, dtype=dtype, device=device)
+    if zero:
+        a.zero_()
+    return a
+
+
+def constant_zeros(n, device):
+    """n int32 zeros, shared by small builds that only read them (the one-mesh segment ids)."""
+    if n > SCRATCH_LIMIT:
+        return wp.zeros(n, dtype=wp.int32, device=device)
+    key = ("zeros", str(device), n)
+    a = _SCRATCH.get(key)
+    if a is None:
+        a = _SCRATCH[key] = wp.zeros(n, dtype=wp.int32, device=device)
+    return a
+
+
+_SCRATCH = {}
 
 
 @dataclass
@@ -78,7 +111,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
-    seg_box = [wp.empty(n_seg, dtype=wp.vec3, device=device) for _ in range(4)]
+    seg_box = [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device),
+               wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
     wp.launch(bvh_build.init_segment_bounds, n_seg, outputs=seg_box, device=device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
@@ -115,8 +149,8 @@ def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device):
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
     wp.launch(bvh_build.reduce_segment_bounds, chunks, inputs=[lower, upper, seg, n], outputs=seg_box, device=device)
     bits, seg_bits = _morton_bits(n_seg, n)
-    keys = wp.empty(2 * n, dtype=wp.uint64, device=device)
-    order = wp.empty(2 * n, dtype=wp.int32, device=device)
+    keys = scratch("keys", 2 * n, wp.uint64, device)
+    order = scratch("order", 2 * n, wp.int32, device)
     wp.launch(bvh_build.compute_morton_codes, n, inputs=[lower, upper, seg, seg_box[0], seg_box[1], bits],
               outputs=[keys, order], device=device)  # fmt: skip
     wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
@@ -162,14 +196,14 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
 def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):
     """One launch (bvh_hploc.py) builds, collapses and lays out the tree; one read-back (depth)."""
     m = n - 1
-    counters = wp.zeros(4, dtype=wp.int32, device=device)
+    counters = scratch("hploc_counters", 4, wp.int32, device, zero=True)
     nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
-    wp.launch(bvh_hploc.hploc_build, n,
-              inputs=[keys, order, lower, upper, n, seg_shift, *costs, wp.zeros(m, dtype=wp.int32, device=device),
-                      wp.empty(2 * n, dtype=wp.int32, device=device), counters, wp.empty(2 * m, dtype=wp.vec3, device=device),
-                      wp.empty(m, dtype=float, device=device), wp.empty(m, dtype=wp.vec4i, device=device)],
+    work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_lists", 2 * n, wp.int32, device),
+            counters, scratch("hploc_box", 2 * m, wp.vec3, device), scratch("hploc_cost", m, float, device),
+            scratch("hploc_info", m, wp.vec4i, device)]
+    wp.launch(bvh_hploc.hploc_build, n, inputs=[keys, order, lower, upper, n, seg_shift, *costs, *work],
               outputs=[nodes, order_out, roots], device=device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     if phases:

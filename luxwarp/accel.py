@@ -255,12 +255,15 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
     triangle of each mesh). This is what benchmarks/bvh.py times."""
     import warp as wp
 
+    from luxwarp.kernels.bvh_tree import constant_zeros
+
     with wp.ScopedDevice(device):
         n = indices.shape[0] // 3
+        dev = wp.get_device()
         if seg is None:
-            seg = wp.zeros(max(n, 1), dtype=wp.int32)
+            seg = constant_zeros(max(n, 1), dev)
         if seg_first is None:
-            seg_first = wp.zeros(1, dtype=wp.int32)
+            seg_first = constant_zeros(1, dev)
         n_inst = len(instances) if instances is not None else n_meshes + (0 if quadrics is None else len(quadrics.kinds))
         blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect,
                                  max_depth=blas_depth_limit(n_inst))
@@ -298,14 +301,15 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     import warp as wp
 
     from luxwarp.kernels import bvh_build
-    from luxwarp.kernels.bvh_tree import build_tree
+    from luxwarp.kernels.bvh_tree import build_tree, scratch
 
     n = indices.shape[0] // 3
-    lower = wp.empty(max(n, 1), dtype=wp.vec3)
-    upper = wp.empty(max(n, 1), dtype=wp.vec3)
+    device = points.device
+    lower = scratch("tri_lo", n, wp.vec3, device)
+    upper = scratch("tri_hi", n, wp.vec3, device)
     if n:
         wp.launch(bvh_build.compute_triangle_bounds, n, inputs=[points, indices], outputs=[lower, upper])
-    tree = build_tree(lower[:n], upper[:n], seg, max(n_meshes, 1), points.device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
+    tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth)  # fmt: skip
     tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4)

@@ -90,6 +90,21 @@ def test_closest_matches_brute_force(device):
     assert np.all(h["geom"][h["hit"] == 1] == 0) and np.all(h["inst"][h["hit"] == 1] == 0)
 
 
+def test_later_build_of_same_size_leaves_earlier_tree_intact(device):
+    """Small builds reuse their scratch arrays (bvh_tree.scratch): a second build of the same size, on
+    other triangles, must not change the first accel's answers."""
+    tris_a, tris_b = random_soup(600, 1), random_soup(600, 7)
+    o, d = random_rays(700, 2)
+    accel_a = soup_accel(tris_a, device)
+    before = trace(accel_a, o, d, device)
+    accel_b = soup_accel(tris_b, device)
+    after = trace(accel_a, o, d, device)
+    np.testing.assert_array_equal(before, after)
+    t_ref, k_ref, _, _ = brute_force(tris_b.astype(np.float64), o, d)
+    h = trace(accel_b, o, d, device)
+    assert ((h["hit"] == (k_ref >= 0)) & ((k_ref < 0) | (h["prim"] == k_ref))).mean() > 0.99
+
+
 def test_matches_wp_mesh_query_ray(device):
     tris = random_soup(2000, 3)
     o, d = random_rays(3000, 4)
