@@ -54,6 +54,36 @@ def constant_zeros(n, device):
 _SCRATCH = {}
 
 
+def launch(kernel, dim, args, device):
+    """wp.launch(kernel, dim, inputs=args) through a recorded launch kept per kernel, device and thread:
+    a replay repacks only the arguments that changed (arrays by identity, scalars by value), which costs a
+    fraction of a fresh launch's argument packing (small builds are launch-overhead bound). The record keeps
+    its last arguments alive, so launches over arrays larger than SCRATCH_LIMIT are not recorded."""
+    if any(isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT for a in args):
+        wp.launch(kernel, dim, inputs=args, device=device)  # a record would keep these big arrays alive
+        return
+    key = (kernel, str(device), threading.get_ident())
+    rec = _LAUNCHES.get(key)
+    if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
+        rec = None  # the module was reloaded (new options, cache cleared): record again
+    if rec is None:
+        cmd = wp.launch(kernel, dim, inputs=args, device=device, record_cmd=True)
+        _LAUNCHES[key] = rec = [cmd, list(args), dim]
+    else:
+        cmd, old, old_dim = rec
+        for i, (a, b) in enumerate(zip(args, old)):
+            if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b):
+                cmd.set_param_at_index(i, a)
+                old[i] = a
+        if dim != old_dim:
+            cmd.set_dim(dim)
+            rec[2] = dim
+    rec[0].launch()
+
+
+_LAUNCHES = {}
+
+
 @dataclass
 class Tree:
     nodes: wp.array  # vec4, 4 per node: the two child boxes and encoded child references (bvh_common.py)
@@ -113,7 +143,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
     seg_box = [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device),
                wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
-    wp.launch(bvh_build.init_segment_bounds, n_seg, outputs=seg_box, device=device)
+    launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
         return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
@@ -147,12 +177,11 @@ def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device):
     """Segment bounds, 64-bit Morton keys, radix sort: (keys, order) of length 2n (sort scratch), seg shift."""
     n = lower.shape[0]
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
-    wp.launch(bvh_build.reduce_segment_bounds, chunks, inputs=[lower, upper, seg, n], outputs=seg_box, device=device)
+    launch(bvh_build.reduce_segment_bounds, chunks, [lower, upper, seg, n, *seg_box], device)
     bits, seg_bits = _morton_bits(n_seg, n)
     keys = scratch("keys", 2 * n, wp.uint64, device)
     order = scratch("order", 2 * n, wp.int32, device)
-    wp.launch(bvh_build.compute_morton_codes, n, inputs=[lower, upper, seg, seg_box[0], seg_box[1], bits],
-              outputs=[keys, order], device=device)  # fmt: skip
+    launch(bvh_build.compute_morton_codes, n, [lower, upper, seg, seg_box[0], seg_box[1], bits, keys, order], device)
     wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
     return keys, order, 3 * bits
 
@@ -203,8 +232,8 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_lists", 2 * n, wp.int32, device),
             counters, scratch("hploc_box", 2 * m, wp.vec3, device), scratch("hploc_cost", m, float, device),
             scratch("hploc_info", m, wp.vec4i, device)]
-    wp.launch(bvh_hploc.hploc_build, n, inputs=[keys, order, lower, upper, n, seg_shift, *costs, *work],
-              outputs=[nodes, order_out, roots], device=device)  # fmt: skip
+    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work, nodes, order_out, roots],
+           device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     if phases:
         phases.mark("hploc")
