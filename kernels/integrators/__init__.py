@@ -33,6 +33,8 @@ KERNEL_OPTIONS = {"enable_backward": False, "module": "unique",
                   "module_options": {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}}
 if os.environ.get("LUXWARP_CUDA_MAXREG"):
     KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
+if os.environ.get("LUXWARP_FAST_MATH") == "1":  # experiment: approximate division, sqrt and transcendentals
+    KERNEL_OPTIONS["module_options"]["fast_math"] = True
 
 MAX_GROUPS = wp.constant(8)
 GroupAcc = wp.types.matrix(shape=(8, 4), dtype=float)  # radiance per light group x wavelength
