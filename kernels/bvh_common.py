@@ -20,8 +20,9 @@ wp.set_module_options({"enable_backward": False})
 # Traversal stack: node references only (the entry distance is re-tested one level down, at the popped node's
 # children). An ordered traversal holds at most depth - 1 entries per tree level walked, so a build keeps
 # (tlas_depth - 1) + (blas_depth - 1) <= STACK_SIZE (bvh_tree.py falls back to shallower trees; accel.py
-# checks): the stack never overflows. Small on purpose: on an H100 a 1.5 KB per-thread stack frame
-# (192 entries with distances) traced primary rays at half the rate of a 256-byte one (64 entries).
+# checks): the stack never overflows. Small on purpose: the per-thread stack frame's size is what costs. On an
+# H100 (session 2, 1M triangles, Mrays/s primary / incoherent), 192 (node, distance) entries traced 998 / 331,
+# 64 of them 1633 / 393, 32 1869 / 411; 64 nodes only 1888 / 467, 32 nodes 1967 / 477 (wp.Mesh sah 1632 / 278).
 STACK_SIZE = wp.constant(64)
 StackVec = wp.types.vector(length=64, dtype=wp.int32)
 
