@@ -22,7 +22,7 @@ SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (roun
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
 
-SCRATCH_LIMIT = 1 << 20  # builds up to this many primitives keep their scratch arrays for the next build
+SCRATCH_LIMIT = 1 << 18  # builds up to this many primitives keep their scratch arrays (~100 B each) for the next build
 
 
 def scratch(name, n, dtype, device, zero=False):
