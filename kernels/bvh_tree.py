@@ -219,7 +219,9 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
         wp.launch(bvh_build.lbvh_depth, n, inputs=[keys, n, seg_shift, leaf_parent, node_parent, node_range],
                   outputs=[depth_d], device=device)  # fmt: skip
         depth = int(depth_d.numpy()[0])
-    return Tree(nodes, order, roots, None, None, n, n - 1, depth)
+    slot_order = wp.empty(n, dtype=wp.int32, device=device)  # order is sort scratch (reused by later builds)
+    wp.copy(slot_order, order, count=n)
+    return Tree(nodes, slot_order, roots, None, None, n, n - 1, depth)
 
 
 def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):

@@ -238,3 +238,18 @@ def test_lbvh_depth_is_per_mesh(device):
     tree = boxes_tree(lo, hi, seg, n_seg, device, "lbvh")
     real = max(tree_stats(tree, int(r))["depth"] for r in tree.roots.numpy())
     assert real <= tree.depth <= per + 1  # a mesh of 8 primitives has at most 7 inner levels
+
+
+@pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
+def test_later_build_of_same_size_leaves_earlier_tree_intact(device, method):
+    """Small builds reuse their scratch arrays (bvh_tree.scratch): no builder may return one of them as
+    part of its tree, or the next build of the same size would overwrite it."""
+    rng = np.random.default_rng(5)
+    lo = rng.uniform(-1.0, 1.0, (300, 3)).astype(np.float32)
+    seg = np.zeros(300, np.int32)
+    first = boxes_tree(lo, lo + 0.05, seg, 1, device, method)
+    saved = [a.numpy().copy() for a in (first.nodes, first.order, first.roots)]
+    lo2 = rng.uniform(-1.0, 1.0, (300, 3)).astype(np.float32)
+    boxes_tree(lo2, lo2 + 0.05, seg, 1, device, method)
+    for a, b in zip((first.nodes, first.order, first.roots), saved):
+        np.testing.assert_array_equal(a.numpy(), b)
