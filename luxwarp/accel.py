@@ -259,11 +259,10 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
 
     with wp.ScopedDevice(device):
         n = indices.shape[0] // 3
-        dev = wp.get_device()
         if seg is None:
-            seg = constant_zeros(max(n, 1), dev)
+            seg = constant_zeros(max(n, 1), points.device)
         if seg_first is None:
-            seg_first = constant_zeros(1, dev)
+            seg_first = constant_zeros(1, points.device)
         n_inst = len(instances) if instances is not None else n_meshes + (0 if quadrics is None else len(quadrics.kinds))
         blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect,
                                  max_depth=blas_depth_limit(n_inst))
@@ -429,7 +428,7 @@ def _table_arrays(device, instances, fwd, inv, motion, motion_arrays, kinds, par
 def _finish(device, blas, meshes, quadrics, instances):
     import warp as wp
 
-    from luxwarp.kernels.bvh_tree import build_tree
+    from luxwarp.kernels.bvh_tree import build_tree, constant_zeros
 
     tree, tri_verts, tri_prim = blas
     if instances is None:
@@ -473,7 +472,7 @@ def _finish(device, blas, meshes, quadrics, instances):
                              f"traversal stack for {n_i} instances")
         tlas = build_tree(wp.array(lows.astype(np.float32), dtype=wp.vec3, device=device),
                           wp.array(highs.astype(np.float32), dtype=wp.vec3, device=device),
-                          wp.zeros(max(n_i, 1), dtype=wp.int32, device=device), 1, device, max_leaf=1,
+                          constant_zeros(max(n_i, 1), device), 1, device, max_leaf=1,
                           max_depth=room)  # fmt: skip
         tlas_root = int(tlas.roots.numpy()[0])
     arrays = _table_arrays(device, instances, fwd, inv, motion, motion_arrays, kinds, params)
