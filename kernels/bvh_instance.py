@@ -5,6 +5,8 @@ perspective dropped, as LuxRender 0.8's motion system) and are lerped / slerped 
 
 import warp as wp
 
+from .trig import sin_cos
+
 wp.set_module_options({"enable_backward": False})
 
 
@@ -20,9 +22,9 @@ def quat_slerp_short(q0: wp.quat, q1: wp.quat, t: float) -> wp.quat:
     w1 = t
     if c < 0.9995:
         theta = wp.acos(wp.min(c, 1.0))
-        sin_theta = wp.sin(theta)
-        w0 = wp.sin((1.0 - t) * theta) / sin_theta
-        w1 = wp.sin(t * theta) / sin_theta
+        sin_theta = wp.sqrt(1.0 - c * c)
+        w0 = sin_cos((1.0 - t) * theta)[0] / sin_theta
+        w1 = sin_cos(t * theta)[0] / sin_theta
     q = wp.quat(w0 * q0[0] + w1 * b[0], w0 * q0[1] + w1 * b[1], w0 * q0[2] + w1 * b[2], w0 * q0[3] + w1 * b[3])
     return wp.normalize(q)
 

@@ -7,6 +7,8 @@ orthographic (no lens, as 0.8), environment (0.8's lat-long, +x at 1/4 width), r
 
 import warp as wp
 
+from .trig import sin_cos
+
 wp.set_module_options({"enable_backward": False})
 
 CAMERA_PERSPECTIVE = wp.constant(0)
@@ -89,7 +91,8 @@ def concentric_disk(u1: float, u2: float) -> wp.vec2:
     else:
         r = sy
         theta = PI / 2.0 - (PI / 4.0) * (sx / sy)
-    return wp.vec2(r * wp.cos(theta), r * wp.sin(theta))
+    sico = sin_cos(theta)
+    return wp.vec2(r * sico[1], r * sico[0])
 
 
 @wp.func
@@ -119,8 +122,9 @@ def sample_lens(cam: CameraParams, u1: float, u2: float) -> wp.vec2:
     rho = theta - float(k) * h
     if k % 2 == 1:
         rho = float(k + 1) * h - theta
-    r = cam.cos_half_blade / wp.cos(rho) * wp.sqrt(lens_radius_warp(cam.distribution, cam.power, u1))
-    return wp.vec2(r * wp.cos(theta), r * wp.sin(theta))
+    r = cam.cos_half_blade / sin_cos(rho)[1] * wp.sqrt(lens_radius_warp(cam.distribution, cam.power, u1))
+    sico = sin_cos(theta)
+    return wp.vec2(r * sico[1], r * sico[0])
 
 
 @wp.func
@@ -192,8 +196,9 @@ def generate_camera_ray(cam: CameraParams, raster_x: float, raster_y: float, len
         # 0.8's sharp lat-long mapping; theta from camera +y, image centre = +z
         theta = PI * raster_y / cam.yres
         phi = 2.0 * PI * raster_x / cam.xres
-        st = wp.sin(theta)
-        d = wp.vec3(cam.env_x_sign * st * wp.sin(phi), wp.cos(theta), -st * wp.cos(phi))
+        sct = sin_cos(theta)
+        scp = sin_cos(phi)
+        d = wp.vec3(cam.env_x_sign * sct[0] * scp[0], sct[1], -sct[0] * scp[1])
     else:
         ray.valid = 0  # realistic: 0.8's sample function always fails
         ray.weight = 0.0

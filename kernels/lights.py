@@ -10,6 +10,7 @@ import warp as wp
 from .quadrics import sample_quadric
 from .scene_data import SceneShading
 from .spectrum import SpectrumTables, spd_sample
+from .trig import sin_cos
 
 wp.set_module_options({"enable_backward": False})
 
@@ -89,7 +90,8 @@ def cone_direction(axis: wp.vec3, cos_max: float, u1: float, u2: float) -> wp.ve
     b = axis[0] * axis[1] * a
     t1 = wp.vec3(1.0 + sign * axis[0] * axis[0] * a, sign * b, -sign * axis[0])
     t2 = wp.vec3(b, sign + axis[1] * axis[1] * a, -axis[1])
-    return wp.normalize(t1 * (s * wp.cos(phi)) + t2 * (s * wp.sin(phi)) + axis * c)
+    sico = sin_cos(phi)
+    return wp.normalize(t1 * (s * sico[1]) + t2 * (s * sico[0]) + axis * c)
 
 
 @wp.func
@@ -114,12 +116,12 @@ class AreaPoint:
 
 
 @wp.func
-def sample_area_point(lights: LightTable, sc: SceneShading, l: int, u0: float, u1: float,
+def sample_area_point(lights: LightTable, sc: SceneShading, l: int, quadrics: int, u0: float, u1: float,
                       u2: float) -> AreaPoint:
-    """A point drawn uniformly by area on area light l (prim by the area CDF)."""
+    """A point drawn uniformly by area on area light l (prim by the area CDF); quadrics as sample_light's."""
     ap = AreaPoint()
     k = pick_prim(lights, l, u0)
-    if lights.eprim_kind[k] == 0:
+    if quadrics == 0 or lights.eprim_kind[k] == 0:
         su = wp.sqrt(u1)
         b1 = 1.0 - su
         b2 = u2 * su
@@ -166,7 +168,9 @@ def sample_sphere_cone(lights: LightTable, k: int, p: wp.vec3, le: wp.vec4, u1: 
 
 @wp.func
 def sample_light(lights: LightTable, sc: SceneShading, spectra: SpectrumTables, l: int,
-                 p: wp.vec3, lam: wp.vec4, u0: float, u1: float, u2: float) -> LightSample:
+                 p: wp.vec3, lam: wp.vec4, quadrics: int, u0: float, u1: float, u2: float) -> LightSample:
+    """quadrics: 0 when the scene has no quadric shapes (a constant at the call: the compiler then
+    drops quadric emitters' code)."""
     ls = LightSample()
     ls.valid = 0
     ls.dist = FAR
@@ -188,16 +192,17 @@ def sample_light(lights: LightTable, sc: SceneShading, spectra: SpectrumTables, 
     elif kind == LIGHT_INFINITE:
         z = 1.0 - 2.0 * u1
         r = wp.sqrt(wp.max(0.0, 1.0 - z * z))
-        ls.wi = wp.vec3(r * wp.cos(TWO_PI * u2), r * wp.sin(TWO_PI * u2), z)
+        sico = sin_cos(TWO_PI * u2)
+        ls.wi = wp.vec3(r * sico[1], r * sico[0], z)
         ls.value = le * FOUR_PI
     else:
         k = lights.prim_start[l]
         sph = lights.eprim_sphere[k]
-        if lights.prim_count[l] == 1 and sph[3] > 0.0:
+        if quadrics != 0 and lights.prim_count[l] == 1 and sph[3] > 0.0:
             dp = p - wp.vec3(sph[0], sph[1], sph[2])
             if wp.dot(dp, dp) > 1.0001 * sph[3] * sph[3]:
                 return sample_sphere_cone(lights, k, p, le, u1, u2)
-        ap = sample_area_point(lights, sc, l, u0, u1, u2)
+        ap = sample_area_point(lights, sc, l, quadrics, u0, u1, u2)
         d = ap.p - p
         d2 = wp.dot(d, d)
         ls.dist = wp.sqrt(d2)

@@ -7,6 +7,7 @@ Out: f * |cos theta_i| values and cosine-weighted BSDF samples (4 wavelengths).
 import warp as wp
 
 from .spectrum import SpectrumTables, spd_sample
+from .trig import sin_cos
 
 wp.set_module_options({"enable_backward": False})
 
@@ -87,7 +88,8 @@ def onb_from(n: wp.vec3, a: wp.vec3) -> wp.vec3:
 def cosine_hemisphere(n: wp.vec3, u1: float, u2: float) -> wp.vec3:
     r = wp.sqrt(u1)
     phi = TWO_PI * u2
-    local = wp.vec3(r * wp.cos(phi), r * wp.sin(phi), wp.sqrt(wp.max(0.0, 1.0 - u1)))
+    sico = sin_cos(phi)
+    local = wp.vec3(r * sico[1], r * sico[0], wp.sqrt(wp.max(0.0, 1.0 - u1)))
     return wp.normalize(onb_from(n, local))
 
 

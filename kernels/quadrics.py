@@ -23,6 +23,8 @@ only the nearest root, as LuxRender does).
 
 import warp as wp
 
+from .trig import sin_cos
+
 wp.set_module_options({"enable_backward": False})
 
 QUADRIC_SPHERE = wp.constant(0)
@@ -396,7 +398,8 @@ def sample_quadric(kind: int, params: wp.array2d(dtype=float), q: int, u1: float
     az = phi
     if kind == QUADRIC_HYPERBOLOID:  # phi counts from the segment's azimuth at this height
         az = phi + hyperboloid_ref_azimuth(params, q, quadric_v(kind, params, q, rz[1]))
-    s.p = wp.vec3(rz[0] * wp.cos(az), rz[0] * wp.sin(az), rz[1])
+    sico = sin_cos(az)
+    s.p = wp.vec3(rz[0] * sico[1], rz[0] * sico[0], rz[1])
     s.n = quadric_normal(kind, params, q, s.p)
     s.u = phi / quadric_phimax(kind, params, q)
     if kind == QUADRIC_DISK:
