@@ -9,13 +9,13 @@ import os
 
 import warp as wp
 
-from ..bvh_traverse import Accel, Hit, traverse, world_from_instance
+from ..bvh_traverse import MODE_GENERAL, Accel, Hit, traverse, world_from_instance
 from ..camera import CameraParams, CameraRay, generate_camera_ray
 from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
 from ..materials import MATERIAL_NULL, MaterialTable, bsdf_eval
 from ..samplers.sampler import SamplerParams, sampler_get_keyed, sampler_key
-from ..scene_data import SceneShading, SurfacePoint, normal_matrix, quadric_surface, surface_at
+from ..scene_data import SceneShading, SurfacePoint, normal_matrix, quadric_surface, surface_at, triangle_surface
 from ..spectrum import SpectrumTables, sample_wavelengths, spectrum_to_xyz
 
 wp.set_module_options({"enable_backward": False})
@@ -100,9 +100,16 @@ def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=
 
 
 @wp.func
-def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, time: float) -> SurfacePoint:
+def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, time: float,
+                general: int) -> SurfacePoint:
     """The SurfacePoint of a hit; moving (MotionInstance) triangles get their normal
-    matrix at the ray's time, moving quadrics their whole transform."""
+    matrix at the ray's time, moving quadrics their whole transform. general: the kernel's
+    traversal mode; below MODE_GENERAL the scene has static triangles only, and the compiler
+    drops the quadric and motion code (40 KB of the path kernel's 200 KB on sm_90)."""
+    if general != MODE_GENERAL:
+        sp = triangle_surface(sc, h.inst, sc.mesh_tri_start[h.geom] + h.prim, h.u, h.v, sc.inst_nmat[h.inst])
+        sp.p = o + d * h.t
+        return sp
     nmat = wp.mat33(0.0)
     if h.kind == 0:
         nmat = sc.inst_nmat[h.inst]
@@ -192,16 +199,19 @@ class ShadowRay:
 @wp.func
 def shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
                sampler: SamplerParams, key: wp.uint32, index: int, d0: int, k: int, p: wp.vec3,
-               ng: wp.vec3, ns: wp.vec3, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4) -> ShadowRay:
+               ng: wp.vec3, ns: wp.vec3, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
+               general: int) -> ShadowRay:
     """Shadow ray k of the vertex at p, from dimensions d0 .. d0 + 3: the light ('all': k / n, else
-    picked uniformly), its sample and the BSDF towards it."""
+    picked uniformly), its sample and the BSDF towards it. general: the traversal mode (quadric
+    emitters exist only in MODE_GENERAL scenes)."""
     sr = ShadowRay()
     n = lights.shadow_rays
     sr.light = k / n
     if lights.strategy != STRATEGY_ALL:
         u = sampler_get_keyed(sampler, key, index, d0)
         sr.light = wp.min(int(u * float(lights.count)), lights.count - 1)
-    ls = sample_light(lights, sc, spectra, sr.light, p, lam, sampler_get_keyed(sampler, key, index, d0 + 1),
+    quadrics = wp.where(general == MODE_GENERAL, 1, 0)
+    ls = sample_light(lights, sc, spectra, sr.light, p, lam, quadrics, sampler_get_keyed(sampler, key, index, d0 + 1),
                       sampler_get_keyed(sampler, key, index, d0 + 2),
                       sampler_get_keyed(sampler, key, index, d0 + 3))
     if ls.valid == 0:
@@ -248,7 +258,7 @@ def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights:
     w = strategy_weight(lights)
     for k in range(strategy_rays(lights)):
         sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, dim + SHADOW_DIMS * k, k, sp.p, sp.ng,
-                        sp.ns, m, kd, wo, lam)
+                        sp.ns, m, kd, wo, lam, general)
         c = wp.vec4(0.0)
         if sr.valid != 0:
             if unoccluded(accel, sc, mats, sr.o, sr.d, sr.tmax, time, general) != 0:

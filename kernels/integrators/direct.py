@@ -49,7 +49,7 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
         return st
     if st.depth == 0:
         st.z = h.t
-    sp = hit_surface(accel, sc, h, st.o, st.d, time)
+    sp = hit_surface(accel, sc, h, st.o, st.d, time, general)
     wo = -st.d
     st.acc = add_emission(lights, spectra, sp, wo, lam, one, st.acc, ng)
     m = sp.material

@@ -134,7 +134,7 @@ class ShadowState:
 @wp.func
 def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
                     sampler: SamplerParams, key: wp.uint32, index: int, lam: wp.vec4,
-                    sh: ShadowState) -> ShadowState:
+                    sh: ShadowState, general: int) -> ShadowState:
     """The next shadow ray of the vertex that carries something (direct_lighting's rays in the same
     order, with the same dimensions), or active = 0 when none is left."""
     sh.active = 0
@@ -142,7 +142,7 @@ def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, s
         k = sh.k
         sh.k = k + 1
         sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, sh.dim + SHADOW_DIMS * k, k, sh.p, sh.ng,
-                        sh.ns, sh.m, sh.kd, sh.wo, lam)
+                        sh.ns, sh.m, sh.kd, sh.wo, lam, general)
         if sr.valid != 0:
             sh.o = sr.o
             sh.d = sr.d
@@ -215,7 +215,7 @@ def make_render_path_unified(general: int, groups: int):
                 if blocked == 0:
                     st.acc = add_group(st.acc, sh.group, sh.c, NG)
                 if blocked >= 0:
-                    sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh)
+                    sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL)
                     if sh.active == 0 and sh.path_ended != 0:
                         st.done = 1
             elif h.hit == 0 or h.t > st.tmax:
@@ -223,7 +223,7 @@ def make_render_path_unified(general: int, groups: int):
             else:
                 if st.length == 0:
                     st.z = h.t
-                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
+                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time, GENERAL)
                 wo = -st.d
                 if st.specular != 0:
                     st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)
@@ -246,7 +246,7 @@ def make_render_path_unified(general: int, groups: int):
                         sh.rays = strategy_rays(lights)
                         sh.w = strategy_weight(lights)
                         sh.path_ended = 0
-                        sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh)
+                        sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL)
                     st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
                     st.length = st.length + 1
                     if st.done != 0 and sh.active != 0:  # the shadow rays first
@@ -298,7 +298,7 @@ def make_render_path(general: int, groups: int):
             else:
                 if st.length == 0:
                     st.z = h.t
-                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time)
+                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time, GENERAL)
                 wo = -st.d
                 if st.specular != 0:
                     st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)

@@ -464,7 +464,7 @@ def _hit_normal_probe():
     if not _PROBE:
         import warp as wp
 
-        from luxwarp.kernels.bvh_traverse import Accel, Hit
+        from luxwarp.kernels.bvh_traverse import MODE_GENERAL, Accel, Hit
         from luxwarp.kernels.integrators import hit_surface
         from luxwarp.kernels.scene_data import SceneShading
 
@@ -474,7 +474,7 @@ def _hit_normal_probe():
             i = wp.tid()
             h = hits[i]
             if h.hit == 1:
-                ng[i] = hit_surface(accel, sc, h, o[i], d[i], time).ng
+                ng[i] = hit_surface(accel, sc, h, o[i], d[i], time, MODE_GENERAL).ng
 
         _PROBE.append(hit_normal_probe)
     return _PROBE[0]
