@@ -7,6 +7,7 @@ orthographic (no lens, as 0.8), environment (0.8's lat-long, +x at 1/4 width), r
 
 import warp as wp
 
+from .features import KF_ALL, KF_CAMERA, has
 from .trig import sin_cos
 
 wp.set_module_options({"enable_backward": False})
@@ -128,9 +129,9 @@ def sample_lens(cam: CameraParams, u1: float, u2: float) -> wp.vec2:
 
 
 @wp.func
-def shutter_time(cam: CameraParams, u: float) -> float:
+def shutter_time(cam: CameraParams, u: float, kf: int) -> float:
     s = u
-    if cam.shutter_distribution == SHUTTER_GAUSSIAN:
+    if has(kf, KF_CAMERA) != 0 and cam.shutter_distribution == SHUTTER_GAUSSIAN:
         x = inverse_normal_cdf(u)
         if wp.abs(x) > 2.0:  # 0.8 folds the tails back near the centre this way
             x = inverse_normal_cdf(0.5 + u - wp.round(u))
@@ -139,9 +140,9 @@ def shutter_time(cam: CameraParams, u: float) -> float:
 
 
 @wp.func
-def camera_to_world_at(cam: CameraParams, time: float) -> wp.mat44:
+def camera_to_world_at(cam: CameraParams, time: float, kf: int) -> wp.mat44:
     """world_from_camera at `time`; motion interpolates the decomposed camera_from_world."""
-    if cam.motion == 0:
+    if has(kf, KF_CAMERA) == 0 or cam.motion == 0:
         return cam.world_from_camera
     span = cam.shutter_close - cam.shutter_open
     s = float(0.0)
@@ -167,20 +168,21 @@ def raster_to_screen(cam: CameraParams, raster_x: float, raster_y: float) -> wp.
 
 @wp.func
 def generate_camera_ray(cam: CameraParams, raster_x: float, raster_y: float, lens_u: float,
-                        lens_v: float, time_u: float) -> CameraRay:
-    """The eye ray through a raster position (continuous, full-image pixels)."""
+                        lens_v: float, time_u: float, kf: int) -> CameraRay:
+    """The eye ray through a raster position (continuous, full-image pixels). kf: the kernel's
+    features (features.py); without KF_CAMERA the camera must be a static pinhole perspective."""
     ray = CameraRay()
-    ray.time = shutter_time(cam, time_u)
+    ray.time = shutter_time(cam, time_u, kf)
     ray.weight = 1.0
     ray.valid = 1
     o = wp.vec3(0.0, 0.0, 0.0)  # camera space
     d = wp.vec3(0.0, 0.0, 1.0)
     tmin = cam.hither
     tmax = cam.yon
-    if cam.type == CAMERA_PERSPECTIVE:
+    if has(kf, KF_CAMERA) == 0 or cam.type == CAMERA_PERSPECTIVE:
         s = raster_to_screen(cam, raster_x, raster_y)
         d = wp.vec3(s[0] * cam.tan_half_fov, s[1] * cam.tan_half_fov, 1.0)
-        if cam.lens_radius > 0.0:
+        if has(kf, KF_CAMERA) != 0 and cam.lens_radius > 0.0:
             lens = cam.lens_radius * sample_lens(cam, lens_u, lens_v)
             o = wp.vec3(lens[0], lens[1], 0.0)
             # towards F = d * focal_distance (the pixel's point on the focal plane), written
@@ -202,7 +204,7 @@ def generate_camera_ray(cam: CameraParams, raster_x: float, raster_y: float, len
     else:
         ray.valid = 0  # realistic: 0.8's sample function always fails
         ray.weight = 0.0
-    m = camera_to_world_at(cam, ray.time)
+    m = camera_to_world_at(cam, ray.time, kf)
     dw = wp.transform_vector(m, d)
     scale = wp.length(dw)  # keeps the clip points where they are under scaled transforms
     ray.o = wp.transform_point(m, o)
@@ -221,7 +223,7 @@ def generate_camera_rays(cam: CameraParams, raster: wp.array(dtype=wp.vec2), len
     i = wp.tid()
     r = raster[i]
     l = lens[i]
-    ray = generate_camera_ray(cam, r[0], r[1], l[0], l[1], time_u[i])
+    ray = generate_camera_ray(cam, r[0], r[1], l[0], l[1], time_u[i], KF_ALL)
     out_o[i] = ray.o
     out_d[i] = ray.d
     out_extra[i] = wp.vec4(ray.tmin, ray.tmax, ray.time, ray.weight)

@@ -20,6 +20,8 @@ odd update). Depth: the unweighted mean z of the samples whose footprint covers 
 
 import warp as wp
 
+from .features import KF_ALL, KF_OUTLIERS, has
+
 wp.set_module_options({"enable_backward": False})
 
 REJECT_NONE = wp.constant(0)
@@ -116,9 +118,11 @@ def _outlier(film: FilmDevice, x: float, y: float, lum: float) -> int:
 
 
 @wp.func
-def film_accept(film: FilmDevice, x: float, y: float, xyz: wp.vec3, alpha: float, weight: float) -> int:
+def film_accept(film: FilmDevice, x: float, y: float, xyz: wp.vec3, alpha: float, weight: float,
+                kf: int) -> int:
     """1 if a contribution survives 0.8's checks (bad values, then the max-Y warm-up
-    rule or, with outlierrejection_k > 0, the density test)."""
+    rule or, with outlierrejection_k > 0, the density test: only in kernels whose
+    features kf hold KF_OUTLIERS)."""
     lum = xyz[1]
     if _finite(xyz[0]) == 0 or _finite(lum) == 0 or _finite(xyz[2]) == 0:
         return 0
@@ -135,7 +139,7 @@ def film_accept(film: FilmDevice, x: float, y: float, xyz: wp.vec3, alpha: float
             return 1
         if lum > film.reject_max_y[0]:
             return 0
-    elif film.reject_mode == REJECT_OUTLIERS:
+    elif has(kf, KF_OUTLIERS) != 0 and film.reject_mode == REJECT_OUTLIERS:
         if _outlier(film, x, y, lum) != 0:
             return 0
     return 1
@@ -197,9 +201,9 @@ def _value(film: FilmDevice, xyz: wp.vec3, alpha: float) -> wp.vec4:
 
 @wp.func
 def film_add_sample_weighted(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
-                             alpha: float, z: float, weight: float):
+                             alpha: float, z: float, weight: float, kf: int):
     """An eye-path contribution with sampler weight v (MLT/ERPT); raster coordinates."""
-    if film_accept(film, x, y, xyz, alpha, weight) == 0:
+    if film_accept(film, x, y, xyz, alpha, weight, kf) == 0:
         return
     if _finite(z) == 0:
         z = 0.0
@@ -208,24 +212,24 @@ def film_add_sample_weighted(film: FilmDevice, group: int, x: float, y: float, x
 
 @wp.func
 def film_add_sample(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
-                    alpha: float, z: float):
+                    alpha: float, z: float, kf: int):
     """An eye-path contribution (weight 1) at raster (x, y); z = camera depth, 0 = none."""
-    film_add_sample_weighted(film, group, x, y, xyz, alpha, z, 1.0)
+    film_add_sample_weighted(film, group, x, y, xyz, alpha, z, 1.0, kf)
 
 
 @wp.func
 def film_splat_filtered(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3,
-                        weight: float):
+                        weight: float, kf: int):
     """A light-path contribution into the per-screen buffer, filtered as 0.8 does."""
-    if film_accept(film, x, y, xyz, 1.0, weight) == 0:
+    if film_accept(film, x, y, xyz, 1.0, weight, kf) == 0:
         return
     _deposit_filtered(film, group, x, y, _value(film, xyz, 1.0), weight, 0.0, 1)
 
 
 @wp.func
-def film_splat(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3, weight: float):
+def film_splat(film: FilmDevice, group: int, x: float, y: float, xyz: wp.vec3, weight: float, kf: int):
     """An unfiltered light-path contribution: the one pixel containing (x, y)."""
-    if film_accept(film, x, y, xyz, 1.0, weight) == 0:
+    if film_accept(film, x, y, xyz, 1.0, weight, kf) == 0:
         return
     row = int(wp.floor(y)) - film.y_start
     col = int(wp.floor(x)) - film.x_start
@@ -264,8 +268,8 @@ def add_samples_at(film: FilmDevice, group: int, xs: wp.array(dtype=float), ys: 
     if mode == 3:
         film_count_samples(film, group, 1)
     elif mode == 0:
-        film_add_sample_weighted(film, group, xs[i], ys[i], xyz[i], alpha[i], z[i], weight[i])
+        film_add_sample_weighted(film, group, xs[i], ys[i], xyz[i], alpha[i], z[i], weight[i], KF_ALL)
     elif mode == 1:
-        film_splat_filtered(film, group, xs[i], ys[i], xyz[i], weight[i])
+        film_splat_filtered(film, group, xs[i], ys[i], xyz[i], weight[i], KF_ALL)
     else:
-        film_splat(film, group, xs[i], ys[i], xyz[i], weight[i])
+        film_splat(film, group, xs[i], ys[i], xyz[i], weight[i], KF_ALL)

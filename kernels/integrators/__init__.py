@@ -81,21 +81,21 @@ class EyeSample:
 
 @wp.func
 def eye_sample(cam: CameraParams, sampler: SamplerParams, order: wp.array(dtype=int),
-               ip: IntegratorParams, tid: int) -> EyeSample:
+               ip: IntegratorParams, tid: int, kf: int) -> EyeSample:
     """Sample `tid` of the launch (pixel-major: the spp samples of a pixel in a row; on an H100
     sample-major order rendered no faster)."""
     es = EyeSample()
     es.pixel = order[tid / ip.spp]
     es.index = ip.sample_start + tid % ip.spp
-    es.key = sampler_key(sampler, es.pixel, es.index)
+    es.key = sampler_key(sampler, es.pixel, es.index, kf)
     px = es.pixel % ip.width
     py = es.pixel / ip.width
-    es.x = float(ip.x0 + px) + sampler_get_keyed(sampler, es.key, es.index, 0)
-    es.y = float(ip.y0 + py) + sampler_get_keyed(sampler, es.key, es.index, 1)
-    es.ray = generate_camera_ray(cam, es.x, es.y, sampler_get_keyed(sampler, es.key, es.index, 2),
-                                 sampler_get_keyed(sampler, es.key, es.index, 3),
-                                 sampler_get_keyed(sampler, es.key, es.index, 4))
-    es.lam = sample_wavelengths(sampler_get_keyed(sampler, es.key, es.index, 5))
+    es.x = float(ip.x0 + px) + sampler_get_keyed(sampler, es.key, es.index, 0, kf)
+    es.y = float(ip.y0 + py) + sampler_get_keyed(sampler, es.key, es.index, 1, kf)
+    es.ray = generate_camera_ray(cam, es.x, es.y, sampler_get_keyed(sampler, es.key, es.index, 2, kf),
+                                 sampler_get_keyed(sampler, es.key, es.index, 3, kf),
+                                 sampler_get_keyed(sampler, es.key, es.index, 4, kf), kf)
+    es.lam = sample_wavelengths(sampler_get_keyed(sampler, es.key, es.index, 5, kf))
     return es
 
 
@@ -137,15 +137,15 @@ def add_group(acc: GroupAcc, g: int, v: wp.vec4, ng: int) -> GroupAcc:
 
 @wp.func
 def deposit(film: FilmDevice, spectra: SpectrumTables, ip: IntegratorParams, lam: wp.vec4,
-            acc: GroupAcc, x: float, y: float, alpha: float, z: float, ng: int):
+            acc: GroupAcc, x: float, y: float, alpha: float, z: float, ng: int, kf: int):
     """One film sample per light group (every group gets weight, as 0.8 does)."""
     if ng == 1:
         v0 = wp.vec4(acc[0, 0], acc[0, 1], acc[0, 2], acc[0, 3])
-        film_add_sample(film, 0, x, y, spectrum_to_xyz(spectra, lam, v0), alpha, z)
+        film_add_sample(film, 0, x, y, spectrum_to_xyz(spectra, lam, v0), alpha, z, kf)
         return
     for g in range(wp.min(ip.groups, ng)):
         v = wp.vec4(acc[g, 0], acc[g, 1], acc[g, 2], acc[g, 3])
-        film_add_sample(film, g, x, y, spectrum_to_xyz(spectra, lam, v), alpha, z)
+        film_add_sample(film, g, x, y, spectrum_to_xyz(spectra, lam, v), alpha, z, kf)
 
 
 @wp.func
@@ -200,7 +200,7 @@ class ShadowRay:
 def shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
                sampler: SamplerParams, key: wp.uint32, index: int, d0: int, k: int, p: wp.vec3,
                ng: wp.vec3, ns: wp.vec3, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
-               general: int) -> ShadowRay:
+               general: int, kf: int) -> ShadowRay:
     """Shadow ray k of the vertex at p, from dimensions d0 .. d0 + 3: the light ('all': k / n, else
     picked uniformly), its sample and the BSDF towards it. general: the traversal mode (quadric
     emitters exist only in MODE_GENERAL scenes)."""
@@ -208,12 +208,12 @@ def shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectr
     n = lights.shadow_rays
     sr.light = k / n
     if lights.strategy != STRATEGY_ALL:
-        u = sampler_get_keyed(sampler, key, index, d0)
+        u = sampler_get_keyed(sampler, key, index, d0, kf)
         sr.light = wp.min(int(u * float(lights.count)), lights.count - 1)
     quadrics = wp.where(general == MODE_GENERAL, 1, 0)
-    ls = sample_light(lights, sc, spectra, sr.light, p, lam, quadrics, sampler_get_keyed(sampler, key, index, d0 + 1),
-                      sampler_get_keyed(sampler, key, index, d0 + 2),
-                      sampler_get_keyed(sampler, key, index, d0 + 3))
+    ls = sample_light(lights, sc, spectra, sr.light, p, lam, quadrics, sampler_get_keyed(sampler, key, index, d0 + 1, kf),
+                      sampler_get_keyed(sampler, key, index, d0 + 2, kf),
+                      sampler_get_keyed(sampler, key, index, d0 + 3, kf))
     if ls.valid == 0:
         return sr
     c = wp.cw_mul(bsdf_eval(mats, m, kd, ns, ng, wo, ls.wi), ls.value)
@@ -247,7 +247,7 @@ def strategy_weight(lights: LightTable) -> float:
 def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                     spectra: SpectrumTables, sampler: SamplerParams, key: wp.uint32, index: int,
                     dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, wo: wp.vec3, lam: wp.vec4,
-                    time: float, beta: wp.vec4, acc: GroupAcc, general: int, ng: int) -> GroupAcc:
+                    time: float, beta: wp.vec4, acc: GroupAcc, general: int, ng: int, kf: int) -> GroupAcc:
     """Light strategy 'all' (every light, shadowraycount rays each, x 1/n) or
     'one' (each ray picks a light uniformly, x nLights/n), 0.8's EstimateDirect
     without MIS (matte is purely diffuse). Shadow ray k uses dimensions
@@ -258,7 +258,7 @@ def direct_lighting(accel: Accel, sc: SceneShading, mats: MaterialTable, lights:
     w = strategy_weight(lights)
     for k in range(strategy_rays(lights)):
         sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, dim + SHADOW_DIMS * k, k, sp.p, sp.ng,
-                        sp.ns, m, kd, wo, lam, general)
+                        sp.ns, m, kd, wo, lam, general, kf)
         c = wp.vec4(0.0)
         if sr.valid != 0:
             if unoccluded(accel, sc, mats, sr.o, sr.d, sr.tmax, time, general) != 0:

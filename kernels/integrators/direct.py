@@ -8,6 +8,7 @@ import warp as wp
 
 from ..bvh_traverse import Accel, traverse
 from ..camera import CameraParams
+from ..features import KF_ALL
 from ..film import FilmDevice
 from ..lights import LightTable
 from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
@@ -38,7 +39,7 @@ class DirectState:
 def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                   spectra: SpectrumTables, sampler: SamplerParams, ip: IntegratorParams, key: wp.uint32,
                   index: int, lam: wp.vec4, time: float, st: DirectState, general: int,
-                  ng: int) -> DirectState:
+                  ng: int, kf: int) -> DirectState:
     h = traverse(accel, st.o, st.d, st.tmin, st.tmax, time, 0, general)
     one = wp.vec4(1.0)
     if h.hit == 0 or h.t > st.tmax:
@@ -57,7 +58,7 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
         kd = material_albedo(mats, spectra, m, lam)
         dim = FIRST_FREE_DIM + st.depth * ip.dims_per_bounce + BOUNCE_DIMS
         st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, key, index, dim, sp,
-                                 m, kd, wo, lam, time, one, st.acc, general, ng)
+                                 m, kd, wo, lam, time, one, st.acc, general, ng, kf)
         st.done = 1  # matte has no specular lobe to follow
         return st
     if st.depth >= ip.max_depth:
@@ -70,10 +71,11 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
     return st
 
 
-def make_render_direct(general: int, groups: int):
+def make_render_direct(general: int, groups: int, features: int = int(KF_ALL)):
     """The directlighting kernel of one variant (see path.make_render_path)."""
     GENERAL = wp.constant(general)
     NG = wp.constant(groups)
+    KF = wp.constant(features)
 
     @wp.kernel(**KERNEL_OPTIONS)
     def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
@@ -81,7 +83,7 @@ def make_render_direct(general: int, groups: int):
                       film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
         first = wp.tid() * ip.per_thread  # samples first .. first + per_thread - 1, in turn
         for s in range(first, wp.min(first + ip.per_thread, ip.count)):
-            es = eye_sample(cam, sampler, order, ip, s)
+            es = eye_sample(cam, sampler, order, ip, s, KF)
             st = DirectState()
             st.o = es.ray.o
             st.d = es.ray.d
@@ -91,9 +93,9 @@ def make_render_direct(general: int, groups: int):
             st.done = 1 - es.ray.valid
             while st.done == 0:
                 st = direct_vertex(accel, sc, mats, lights, spectra, sampler, ip, es.key, es.index,
-                                   es.lam, es.ray.time, st, GENERAL, NG)
+                                   es.lam, es.ray.time, st, GENERAL, NG, KF)
             if es.ray.valid == 0:
                 st.alpha = 0.0
-            deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+            deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG, KF)
 
     return render_direct

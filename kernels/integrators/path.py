@@ -9,6 +9,7 @@ import warp as wp
 
 from ..bvh_traverse import Accel, traverse
 from ..camera import CameraParams
+from ..features import KF_ALL
 from ..film import FilmDevice
 from ..lights import LightTable
 from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable, bsdf_sample,
@@ -57,16 +58,17 @@ def russian_roulette(ip: IntegratorParams, st: PathState, weight: wp.vec4, u: fl
 
 @wp.func
 def path_scatter(mats: MaterialTable, sampler: SamplerParams, ip: IntegratorParams, key: wp.uint32,
-                 index: int, dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, st: PathState) -> PathState:
+                 index: int, dim: int, sp: SurfacePoint, m: int, kd: wp.vec4, st: PathState,
+                 kf: int) -> PathState:
     """Sample the BSDF, apply RR, move the ray to the new direction."""
     wo = -st.d
-    bs = bsdf_sample(mats, m, kd, sp.ns, sp.ng, wo, sampler_get_keyed(sampler, key, index, dim),
-                     sampler_get_keyed(sampler, key, index, dim + 1))
+    bs = bsdf_sample(mats, m, kd, sp.ns, sp.ng, wo, sampler_get_keyed(sampler, key, index, dim, kf),
+                     sampler_get_keyed(sampler, key, index, dim + 1, kf))
     if bs.kind == SAMPLE_NONE:
         st.done = 1
         return st
     if bs.kind != SAMPLE_PASS:  # pass-through: no vertex, no RR, specular flag kept
-        q = russian_roulette(ip, st, bs.weight, sampler_get_keyed(sampler, key, index, dim + 2))
+        q = russian_roulette(ip, st, bs.weight, sampler_get_keyed(sampler, key, index, dim + 2, kf))
         if q <= 0.0:
             st.done = 1
             return st
@@ -134,7 +136,7 @@ class ShadowState:
 @wp.func
 def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
                     sampler: SamplerParams, key: wp.uint32, index: int, lam: wp.vec4,
-                    sh: ShadowState, general: int) -> ShadowState:
+                    sh: ShadowState, general: int, kf: int) -> ShadowState:
     """The next shadow ray of the vertex that carries something (direct_lighting's rays in the same
     order, with the same dimensions), or active = 0 when none is left."""
     sh.active = 0
@@ -142,7 +144,7 @@ def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, s
         k = sh.k
         sh.k = k + 1
         sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, sh.dim + SHADOW_DIMS * k, k, sh.p, sh.ng,
-                        sh.ns, sh.m, sh.kd, sh.wo, lam, general)
+                        sh.ns, sh.m, sh.kd, sh.wo, lam, general, kf)
         if sr.valid != 0:
             sh.o = sr.o
             sh.d = sr.d
@@ -156,13 +158,14 @@ def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, s
     return sh
 
 
-def make_render_path_unified(general: int, groups: int):
+def make_render_path_unified(general: int, groups: int, features: int = int(KF_ALL)):
     """The path kernel with one traversal call site: each loop iteration traces one ray, the
     path's next ray or one shadow ray of its last vertex, so every lane of a GPU warp traverses
     in the same iteration (the classic kernel traces shadow rays in a branch of their own) and
     the kernel holds one traversal stack. Same samples and sums as make_render_path."""
     GENERAL = wp.constant(general)
     NG = wp.constant(groups)
+    KF = wp.constant(features)
 
     @wp.kernel(**KERNEL_OPTIONS)
     def render_path_unified(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
@@ -181,11 +184,11 @@ def make_render_path_unified(general: int, groups: int):
                 if s >= first:
                     if es.ray.valid == 0:
                         st.alpha = 0.0
-                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG, KF)
                 s = s + 1
                 if s >= end:
                     return
-                es = eye_sample(cam, sampler, order, ip, s)
+                es = eye_sample(cam, sampler, order, ip, s, KF)
                 st = start_path(es)
                 sh.active = 0
                 sh.path_ended = 0
@@ -215,7 +218,7 @@ def make_render_path_unified(general: int, groups: int):
                 if blocked == 0:
                     st.acc = add_group(st.acc, sh.group, sh.c, NG)
                 if blocked >= 0:
-                    sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL)
+                    sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL, KF)
                     if sh.active == 0 and sh.path_ended != 0:
                         st.done = 1
             elif h.hit == 0 or h.t > st.tmax:
@@ -246,8 +249,8 @@ def make_render_path_unified(general: int, groups: int):
                         sh.rays = strategy_rays(lights)
                         sh.w = strategy_weight(lights)
                         sh.path_ended = 0
-                        sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL)
-                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
+                        sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL, KF)
+                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st, KF)
                     st.length = st.length + 1
                     if st.done != 0 and sh.active != 0:  # the shadow rays first
                         st.done = 0
@@ -256,12 +259,13 @@ def make_render_path_unified(general: int, groups: int):
     return render_path_unified
 
 
-def make_render_path(general: int, groups: int):
+def make_render_path(general: int, groups: int, features: int = int(KF_ALL)):
     """The path kernel of one variant: general = the traversal mode (bvh_traverse MODE_*),
     groups = light groups kept (1 or MAX_GROUPS). Both are constants of the generated code, so
     the compiler drops what the variant never uses (registers: occupancy on the GPU)."""
     GENERAL = wp.constant(general)
     NG = wp.constant(groups)
+    KF = wp.constant(features)
 
     @wp.kernel(**KERNEL_OPTIONS)
     def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
@@ -285,11 +289,11 @@ def make_render_path(general: int, groups: int):
                 if s >= first:
                     if es.ray.valid == 0:
                         st.alpha = 0.0
-                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG)
+                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG, KF)
                 s = s + 1
                 if s >= end:
                     return
-                es = eye_sample(cam, sampler, order, ip, s)
+                es = eye_sample(cam, sampler, order, ip, s, KF)
                 st = start_path(es)
             # one intersection: escape / emission / depth test / direct light / scatter
             h = traverse(accel, st.o, st.d, st.tmin, st.tmax, es.ray.time, 0, GENERAL)
@@ -311,8 +315,8 @@ def make_render_path(general: int, groups: int):
                     if mats.kind[m] != MATERIAL_NULL:
                         st.acc = direct_lighting(accel, sc, mats, lights, spectra, sampler, es.key,
                                                  es.index, dim + BOUNCE_DIMS, sp, m, kd, wo, es.lam,
-                                                 es.ray.time, st.beta, st.acc, GENERAL, NG)
-                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st)
+                                                 es.ray.time, st.beta, st.acc, GENERAL, NG, KF)
+                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st, KF)
                     st.length = st.length + 1
 
     return render_path

@@ -8,6 +8,7 @@ import warp as wp
 
 from .lowdiscrepancy import lowdiscrepancy_key, lowdiscrepancy_sample, lowdiscrepancy_sample_keyed
 from .random import random_sample, random_sample_keyed, sample_key
+from ..features import KF_ALL, KF_LOWDISCREPANCY, KF_RANDOM, has
 
 wp.set_module_options({"enable_backward": False})
 
@@ -47,17 +48,28 @@ def sampler_get(s: SamplerParams, pixel: int, sample_index: int, dim: int) -> fl
 
 
 @wp.func
-def sampler_key(s: SamplerParams, pixel: int, sample_index: int) -> wp.uint32:
+def lowdiscrepancy_in(s: SamplerParams, kf: int) -> int:
+    """1 if s is lowdiscrepancy; a constant when the kernel's features (kf) hold one sampler only."""
+    if has(kf, KF_RANDOM) == 0:
+        return 1
+    if has(kf, KF_LOWDISCREPANCY) == 0:
+        return 0
+    return wp.where(s.type == SAMPLER_LOWDISCREPANCY, 1, 0)
+
+
+@wp.func
+def sampler_key(s: SamplerParams, pixel: int, sample_index: int, kf: int) -> wp.uint32:
     """Hash of everything but the dimension, computed once per sample (a fast path):
-    sampler_get_keyed(s, sampler_key(s, p, i), i, d) == sampler_get(s, p, i, d)."""
-    if s.type == SAMPLER_LOWDISCREPANCY:
+    sampler_get_keyed(s, sampler_key(s, p, i, kf), i, d, kf) == sampler_get(s, p, i, d).
+    kf: the kernel's features (features.py)."""
+    if lowdiscrepancy_in(s, kf) != 0:
         return lowdiscrepancy_key(s.seed, pixel, sample_index, s.log2_pixelsamples)
     return sample_key(s.seed, pixel, sample_index)
 
 
 @wp.func
-def sampler_get_keyed(s: SamplerParams, key: wp.uint32, sample_index: int, dim: int) -> float:
-    if s.type == SAMPLER_LOWDISCREPANCY:
+def sampler_get_keyed(s: SamplerParams, key: wp.uint32, sample_index: int, dim: int, kf: int) -> float:
+    if lowdiscrepancy_in(s, kf) != 0:
         return lowdiscrepancy_sample_keyed(key, sample_index, dim, s.log2_pixelsamples)
     return random_sample_keyed(key, dim)
 
@@ -76,6 +88,6 @@ def fill_samples_keyed(s: SamplerParams, pixels: wp.array(dtype=int), sample_sta
     """As `fill_samples`, one key per (pixel, sample) and a loop over the dimensions."""
     p, k = wp.tid()
     index = sample_start + k
-    key = sampler_key(s, pixels[p], index)
+    key = sampler_key(s, pixels[p], index, KF_ALL)
     for d in range(out.shape[2]):
-        out[p, k, d] = sampler_get_keyed(s, key, index, d)
+        out[p, k, d] = sampler_get_keyed(s, key, index, d, KF_ALL)

@@ -330,7 +330,7 @@ def compile_scene(description, *, device="cpu", seed=0, resolution=None, output=
     scene.renderer = IntegratorRenderer(settings, shading, scene.accel.device_struct(), camera,
                                         sampler.device_params(), film.sample_extent, device,
                                         order=_pixel_order(sampler, film, device),
-                                        trace_mode=scene.accel.trace_mode)
+                                        trace_mode=scene.accel.trace_mode, film_outliers=film.outlier_k() > 0)
     scene.integrator_settings = settings
     scene.pixelsamples = int(sampler.pixelsamples)
     return scene

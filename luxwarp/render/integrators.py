@@ -101,6 +101,28 @@ CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", 
 # the path kernel: "classic" (shadow rays traced where they are made) or "unified" (one traversal call
 # site, one ray per loop iteration); LUXWARP_PATH_KERNEL for comparisons (benchmarks/render.py)
 PATH_KERNEL = os.environ.get("LUXWARP_PATH_KERNEL", "classic")
+# kernel features (kernels/features.py): "auto" compiles each CUDA kernel for what its scene uses (camera,
+# sampler, outlier rejection; fewer registers) and one kernel with every feature on the CPU (fewer
+# compiles; registers do not matter there); "1" specialises everywhere, "0" nowhere
+SPECIALIZE = os.environ.get("LUXWARP_SPECIALIZE", "auto")
+
+
+def kernel_features(camera, sampler, outliers: bool, device) -> int:
+    """The feature mask (kernels/features.py) of the kernel for this camera (CameraParams), sampler
+    (SamplerParams) and film (outliers: outlier rejection on)."""
+    import warp as wp
+
+    from luxwarp.kernels import camera as cam_k
+    from luxwarp.kernels import features as kf
+    from luxwarp.kernels.samplers.sampler import SAMPLER_LOWDISCREPANCY
+
+    if SPECIALIZE == "0" or (SPECIALIZE != "1" and wp.get_device(device).is_cpu):
+        return int(kf.KF_ALL)
+    pinhole = (camera.type == int(cam_k.CAMERA_PERSPECTIVE) and not camera.lens_radius > 0.0
+               and camera.motion == 0 and camera.shutter_distribution != int(cam_k.SHUTTER_GAUSSIAN))
+    mask = 0 if pinhole else int(kf.KF_CAMERA)
+    mask |= int(kf.KF_LOWDISCREPANCY) if sampler.type == int(SAMPLER_LOWDISCREPANCY) else int(kf.KF_RANDOM)
+    return mask | (int(kf.KF_OUTLIERS) if outliers else 0)
 
 
 def integrator_params(settings: IntegratorSettings, shading, extent, sample_start: int, spp: int,
@@ -165,15 +187,16 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
 _KERNELS = {}
 
 
-def integrator_kernel(kind: str, mode: int, groups: int):
+def integrator_kernel(kind: str, mode: int, groups: int, features: int | None = None):
     """The render kernel of one variant (made once per process): `mode` the traversal mode
     (Accel.trace_mode: 2 one world mesh, 0 static meshes, 1 quadrics / motion), `groups` the
-    film's light groups; a variant is generated code of its own, so a scene compiles only the
-    one it uses."""
+    film's light groups, `features` the kernel_features mask (None: all); a variant is generated
+    code of its own, so a scene compiles only the one it uses."""
+    from luxwarp.kernels.features import KF_ALL
     from luxwarp.kernels.integrators import MAX_GROUPS
 
     key = ("directlighting" if kind == "directlighting" else "path", int(mode),
-           1 if groups <= 1 else int(MAX_GROUPS))
+           1 if groups <= 1 else int(MAX_GROUPS), int(KF_ALL) if features is None else int(features))
     if key not in _KERNELS:
         if key[0] == "directlighting":
             from luxwarp.kernels.integrators.direct import make_render_direct as make
@@ -181,7 +204,7 @@ def integrator_kernel(kind: str, mode: int, groups: int):
             from luxwarp.kernels.integrators.path import make_render_path_unified as make
         else:
             from luxwarp.kernels.integrators.path import make_render_path as make
-        _KERNELS[key] = make(int(key[1]), key[2])
+        _KERNELS[key] = make(int(key[1]), key[2], key[3])
     return _KERNELS[key]
 
 
@@ -196,15 +219,19 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
     cpu = wp.get_device(device).is_cpu
     per_thread = CPU_SAMPLES_PER_THREAD if cpu else CUDA_SAMPLES_PER_THREAD if settings.type != "directlighting" else 1
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
-    kernel = scene_kernel(settings, scene)
+    from luxwarp.kernels.film import REJECT_OUTLIERS
+
+    kernel = scene_kernel(settings, scene, kernel_features(camera, sampler, film.reject_mode == int(REJECT_OUTLIERS),
+                                                           device))
     wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
 
 
-def scene_kernel(settings, scene):
-    """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode)."""
-    return integrator_kernel(settings.type, getattr(scene, "trace_mode", 1), contributions_per_sample(scene))
+def scene_kernel(settings, scene, features: int | None = None):
+    """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode) and feature mask."""
+    return integrator_kernel(settings.type, getattr(scene, "trace_mode", 1), contributions_per_sample(scene),
+                             features)
 
 
 def contributions_per_sample(scene) -> int:
@@ -219,12 +246,13 @@ class IntegratorRenderer:
     warmup_samples=0) and contributions_per_sample()."""
 
     def __init__(self, settings, shading_scene, accel_struct, camera, sampler, extent, device, order=None,
-                 trace_mode=1):
+                 trace_mode=1, film_outliers=False):
         self.settings, self.scene, self.device = settings, shading_scene, device
         self.scene.accel = accel_struct
         self.scene.trace_mode = int(trace_mode)  # Accel.trace_mode: the kernel variant's traversal
         self.scene.extent = tuple(int(v) for v in extent)
         self.camera, self.sampler, self.order = camera, sampler, order
+        self.film_outliers = bool(film_outliers)  # the film rejects outliers (kernel features)
 
     def samples_per_launch_pass(self) -> int:
         """Samples one spp of a launch renders (pixels of the visit order)."""
@@ -234,7 +262,9 @@ class IntegratorRenderer:
         return contributions_per_sample(self.scene)
 
     def kernel(self):
-        return scene_kernel(self.settings, self.scene)
+        """The kernel launches use (their film's outlier setting decides; film_outliers predicts it)."""
+        return scene_kernel(self.settings, self.scene,
+                            kernel_features(self.camera, self.sampler, self.film_outliers, self.device))
 
     def launch(self, dev_film, sample_start: int, nspp: int, warmup_samples: int = 0):
         launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,

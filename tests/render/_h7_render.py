@@ -12,7 +12,7 @@ from luxwarp.lxs.errors import Diagnostics
 HEADER = """Film "fleximage" "integer xresolution" [{w}] "integer yresolution" [{h}] "bool debug" ["true"]
   "string filename" ["{out}"]
 PixelFilter "box"
-Sampler "random" "integer pixelsamples" [{spp}]
+Sampler "{sampler}" "integer pixelsamples" [{spp}]
 """
 
 
@@ -22,7 +22,8 @@ def build_shape_fn():
     return build_shape
 
 
-def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, passes=1, trace_mode=1):
+def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, passes=1, trace_mode=1,
+                sampler="random"):
     """-> (dict group name -> (H, W, 3) mean XYZ, alpha (H, W), diagnostics). trace_mode: the kernel
     variant's traversal (1 general, as default here; None: the one the renderer picks, Accel.trace_mode)."""
     from luxwarp.film import Film
@@ -34,7 +35,7 @@ def render_text(text, tmp_path, device="cpu", width=8, height=8, spp=4, seed=1, 
     from luxwarp.scene.loader import load_string
 
     diag = Diagnostics()
-    scene = HEADER.format(w=width, h=height, spp=spp, out=str(tmp_path / "h7out")) + text
+    scene = HEADER.format(w=width, h=height, spp=spp, out=str(tmp_path / "h7out"), sampler=sampler) + text
     desc = load_string(scene, path=str(tmp_path / "scene.lxs"), diagnostics=diag)
     film = Film.from_description(desc, diagnostics=diag)
     geometry = build_geometry(desc, diag, build_shape_fn())
