@@ -2,12 +2,13 @@
 ray, intersect_shadow* one 0/1 flag per ray. Rays are (origin, direction) arrays plus tmin/tmax/time arrays.
 One kernel per traversal mode (bvh_traverse MODE_*): the plain names compile everything in (quadrics,
 motion), *_triangles serve scenes of static mesh instances only (Accel.triangles_only; fewer registers),
-*_flat scenes of one static identity mesh instance (Accel.flat; fewest).
+*_flat scenes of one static identity mesh instance (Accel.flat; fewest), *_static scenes without
+MotionInstance (quadrics kept).
 """
 
 import warp as wp
 
-from luxwarp.kernels.bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_TRIANGLES, Hit, Accel, traverse
+from luxwarp.kernels.bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_STATIC, MODE_TRIANGLES, Hit, Accel, traverse
 
 wp.set_module_options({"enable_backward": False})
 
@@ -44,3 +45,5 @@ intersect_closest_triangles = _closest_kernel(int(MODE_TRIANGLES))
 intersect_shadow_triangles = _shadow_kernel(int(MODE_TRIANGLES))
 intersect_closest_flat = _closest_kernel(int(MODE_FLAT))
 intersect_shadow_flat = _shadow_kernel(int(MODE_FLAT))
+intersect_closest_static = _closest_kernel(int(MODE_STATIC))
+intersect_shadow_static = _shadow_kernel(int(MODE_STATIC))

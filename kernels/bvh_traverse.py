@@ -22,6 +22,7 @@ KIND_QUADRIC = wp.constant(1)
 MODE_TRIANGLES = wp.constant(0)  # static mesh instances only: quadrics skipped, motion ignored
 MODE_GENERAL = wp.constant(1)  # everything: quadric instances, MotionInstance
 MODE_FLAT = wp.constant(2)  # one static identity mesh instance (Accel.flat): its triangle tree alone
+MODE_STATIC = wp.constant(3)  # static instances, quadrics too: MotionInstance ignored
 
 
 @wp.struct
@@ -197,8 +198,9 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
     the same stack above the outer loop's entries (sp_base). Only (t, slot, inst, u, v) live in the loops.
     any_hit and general (a MODE_*) are constants at every call site (the compiler drops the unused code).
     MODE_TRIANGLES is for static triangle instances only: quadric instances are skipped and motion is
-    ignored, which frees the registers that code needs; MODE_FLAT walks instance 0's triangle tree alone, in
-    world space (no second copy of the ray: the fewest registers)."""
+    ignored, which frees the registers that code needs; MODE_STATIC keeps quadrics and ignores motion;
+    MODE_FLAT walks instance 0's triangle tree alone, in world space (no second copy of the ray: the
+    fewest registers)."""
     if general == MODE_FLAT:
         return traverse_flat(accel, o, d, tmin, tmax, any_hit)
     best_t = tmax

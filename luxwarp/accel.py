@@ -193,9 +193,13 @@ class Accel:
     @property
     def trace_mode(self):
         """The traversal mode (kernels/bvh_traverse.py MODE_*) kernels should compile in for this Accel."""
-        from luxwarp.kernels.bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_TRIANGLES
+        from luxwarp.kernels.bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_STATIC, MODE_TRIANGLES
 
-        return int(MODE_FLAT if self.flat else MODE_TRIANGLES if self.triangles_only else MODE_GENERAL)
+        if self.flat:
+            return int(MODE_FLAT)
+        if self.triangles_only:
+            return int(MODE_TRIANGLES)
+        return int(MODE_STATIC if not self.n_motion_instances else MODE_GENERAL)
 
     def stats(self):
         """dict: depth (instance tree + deepest mesh tree), blas/tlas depth, nodes, leaves, triangles."""

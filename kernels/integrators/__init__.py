@@ -9,7 +9,7 @@ import os
 
 import warp as wp
 
-from ..bvh_traverse import MODE_GENERAL, Accel, Hit, traverse, world_from_instance
+from ..bvh_traverse import MODE_FLAT, MODE_GENERAL, MODE_STATIC, MODE_TRIANGLES, Accel, Hit, traverse, world_from_instance
 from ..camera import CameraParams, CameraRay, generate_camera_ray
 from ..film import FilmDevice, film_add_sample
 from ..lights import STRATEGY_ALL, LightTable, area_le, env_le, sample_light
@@ -104,12 +104,15 @@ def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, 
                 general: int) -> SurfacePoint:
     """The SurfacePoint of a hit; moving (MotionInstance) triangles get their normal
     matrix at the ray's time, moving quadrics their whole transform. general: the kernel's
-    traversal mode; below MODE_GENERAL the scene has static triangles only, and the compiler
-    drops the quadric and motion code (40 KB of the path kernel's 200 KB on sm_90)."""
-    if general != MODE_GENERAL:
+    traversal mode; in MODE_TRIANGLES and MODE_FLAT scenes of static triangles, MODE_STATIC static
+    instances: the compiler drops the quadric and motion code these never run (on sm_90 the flat
+    path kernel's quadric code was 40 KB of its 200 KB)."""
+    if general == MODE_TRIANGLES or general == MODE_FLAT:
         sp = triangle_surface(sc, h.inst, sc.mesh_tri_start[h.geom] + h.prim, h.u, h.v, sc.inst_nmat[h.inst])
         sp.p = o + d * h.t
         return sp
+    if general == MODE_STATIC:
+        return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, sc.inst_nmat[h.inst])
     nmat = wp.mat33(0.0)
     if h.kind == 0:
         nmat = sc.inst_nmat[h.inst]
@@ -203,14 +206,14 @@ def shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectr
                general: int, kf: int) -> ShadowRay:
     """Shadow ray k of the vertex at p, from dimensions d0 .. d0 + 3: the light ('all': k / n, else
     picked uniformly), its sample and the BSDF towards it. general: the traversal mode (quadric
-    emitters exist only in MODE_GENERAL scenes)."""
+    emitters exist only in MODE_GENERAL and MODE_STATIC scenes)."""
     sr = ShadowRay()
     n = lights.shadow_rays
     sr.light = k / n
     if lights.strategy != STRATEGY_ALL:
         u = sampler_get_keyed(sampler, key, index, d0, kf)
         sr.light = wp.min(int(u * float(lights.count)), lights.count - 1)
-    quadrics = wp.where(general == MODE_GENERAL, 1, 0)
+    quadrics = wp.where(general == MODE_GENERAL or general == MODE_STATIC, 1, 0)
     ls = sample_light(lights, sc, spectra, sr.light, p, lam, quadrics, sampler_get_keyed(sampler, key, index, d0 + 1, kf),
                       sampler_get_keyed(sampler, key, index, d0 + 2, kf),
                       sampler_get_keyed(sampler, key, index, d0 + 3, kf))

@@ -189,7 +189,7 @@ _KERNELS = {}
 
 def integrator_kernel(kind: str, mode: int, groups: int, features: int | None = None):
     """The render kernel of one variant (made once per process): `mode` the traversal mode
-    (Accel.trace_mode: 2 one world mesh, 0 static meshes, 1 quadrics / motion), `groups` the
+    (Accel.trace_mode: 2 one world mesh, 0 static meshes, 3 static meshes and quadrics, 1 motion too), `groups` the
     film's light groups, `features` the kernel_features mask (None: all); a variant is generated
     code of its own, so a scene compiles only the one it uses."""
     from luxwarp.kernels.features import KF_ALL

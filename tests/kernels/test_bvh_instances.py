@@ -7,17 +7,17 @@ import pytest
 import warp as wp
 
 from luxwarp.accel import KIND_QUADRIC, InstanceInput, MeshInput, QuadricInput, build_accel, decompose
-from luxwarp.kernels.bvh_intersect import intersect_closest
-from luxwarp.kernels.bvh_traverse import Hit
+from luxwarp.kernels.bvh_intersect import intersect_closest, intersect_closest_static
+from luxwarp.kernels.bvh_traverse import MODE_GENERAL, MODE_STATIC, Hit
 
 
-def trace(accel, o, d, device, time=0.0):
+def trace(accel, o, d, device, time=0.0, kernel=intersect_closest):
     n = len(o)
     args = [accel.device_struct(), wp.array(o, dtype=wp.vec3, device=device), wp.array(d, dtype=wp.vec3, device=device),
             wp.zeros(n, dtype=float, device=device), wp.full(n, 1.0e30, dtype=float, device=device),
             wp.full(n, time, dtype=float, device=device)]  # fmt: skip
     out = wp.zeros(n, dtype=Hit, device=device)
-    wp.launch(intersect_closest, n, inputs=args, outputs=[out], device=device)
+    wp.launch(kernel, n, inputs=args, outputs=[out], device=device)
     return out.numpy()
 
 
@@ -91,6 +91,7 @@ def test_motion_instance_at_time(device, time, fraction):
     moving = build_accel(device, [MeshInput(pos, idx)],
                          instances=[InstanceInput(0, start, world_from_instance_end=end, time0=0.3, time1=0.7)])  # fmt: skip
     still = build_accel(device, [MeshInput(transformed(pos, expected_motion_matrix(fraction)), idx)])
+    assert moving.trace_mode == int(MODE_GENERAL)  # motion needs the general variant
     o, d = rays(2500, 4)
     h1, h2 = trace(moving, o, d, device, time=time), trace(still, o, d, device)
     assert h2["hit"].sum() > 200
@@ -115,6 +116,11 @@ def test_quadric_instances_and_ids(device):
     assert h["hit"][1] == 1 and h["kind"][1] == 0 and h["inst"][1] == 1 and h["geom"][1] == 1
     assert h["hit"][2] == 1 and h["inst"][2] == 2 and h["t"][2] == pytest.approx(8.0, abs=1e-4)
     assert h["hit"][3] == 0 and h["t"][3] < 0
+    # no MotionInstance: the static traversal variant (the renderer's pick) answers the same
+    assert accel.trace_mode == int(MODE_STATIC)
+    hs = trace(accel, o, d, device, kernel=intersect_closest_static)
+    for k in ("hit", "kind", "inst", "geom", "prim", "t"):
+        assert np.array_equal(hs[k], h[k])
 
 
 def test_empty_scene_misses(device):

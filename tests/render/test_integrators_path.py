@@ -193,6 +193,17 @@ def test_kernel_variants_render_the_same_image(tmp_path, device, monkeypatch, in
     np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=None)[0]["default"], ref)
 
 
+@pytest.mark.parametrize("integrator", ['"path" "integer maxdepth" [4]', '"directlighting"'])
+def test_static_quadric_variant_renders_as_the_general_one(tmp_path, device, integrator):
+    """A scene of static meshes and quadrics (a sphere, a disk area light) gets the kernel without motion
+    code (MODE_STATIC): the same film as the general kernel."""
+    text = scene(f"SurfaceIntegrator {integrator}")
+    ref = render_text(text, tmp_path, device, trace_mode=1)[0]["default"]
+    assert ref[..., 1].mean() > 0.0
+    for mode in (None, 3):  # None: what the renderer picks (static here)
+        np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref)
+
+
 NULL_AROUND_POINT_LIGHT = 'AttributeBegin\nMaterial "null"\nTranslate 1 -1 3\nShape "sphere" "float radius" [0.3]\nAttributeEnd'
 
 
