@@ -11,8 +11,6 @@ Node layout (one BVH2 node = 64 bytes = one cache line, child boxes stored in th
 A tree root is one encoded reference; -1 (a leaf of zero primitives) is the empty tree.
 """
 
-import os
-
 import warp as wp
 
 wp.set_module_options({"enable_backward": False})
@@ -36,40 +34,6 @@ return u.v;
 """
 )
 def new_stack() -> StackVec: ...
-
-
-# LUXWARP_SHARED_STACK=1 (experiment): on CUDA the bottom SHARED_ENTRIES stack entries of each thread live in
-# shared memory (16 x 256 threads x 4 B = 16 KB per block; kernels that traverse launch with <= 256 threads per
-# block), the rest in the per-thread vector. The CPU keeps the vector (on_gpu() folds to 0 there).
-SHARED_STACK = wp.constant(1 if os.environ.get("LUXWARP_SHARED_STACK", "") == "1" else 0)
-SHARED_ENTRIES = wp.constant(16)
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
-return 1;
-#else
-return 0;
-#endif
-"""
-)
-def on_gpu() -> int: ...
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
-__shared__ int s_stack[16 * 256];
-int* p = s_stack + threadIdx.x;
-if (write) p[i * blockDim.x] = v;
-return p[i * blockDim.x];
-#else
-return 0;
-#endif
-"""
-)
-def shared_stack_io(i: int, v: int, write: int) -> int: ...
 
 
 FLT_BIG = wp.constant(3.0e38)

@@ -6,8 +6,8 @@ nodes with both child boxes in the parent; one stack for both levels.
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import (FLT_BIG, SHARED_ENTRIES, SHARED_STACK, STACK_SIZE, float_bits_as_int,
-                                        load_vec4, new_stack, on_gpu, safe_inverse, shared_stack_io, slab_entry)  # fmt: skip
+from luxwarp.kernels.bvh_common import (FLT_BIG, STACK_SIZE, float_bits_as_int, load_vec4, new_stack, safe_inverse,
+                                        slab_entry)  # fmt: skip
 from luxwarp.kernels.bvh_instance import motion_instance_from_world, motion_world_from_instance
 from luxwarp.kernels.bvh_triangle import intersect_triangle, make_ray_shear
 
@@ -155,10 +155,7 @@ def traverse_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float
                     wp.atomic_add(accel.overflow, 0, 1)
                     break
                 near = wp.where(te[1] < te[0], ch[1], ch[0])
-                if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-                    shared_stack_io(sp, wp.where(te[1] < te[0], ch[0], ch[1]), 1)
-                else:
-                    stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                 sp += 1
                 cur = near
                 continue
@@ -184,10 +181,7 @@ def traverse_flat(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float
         if sp == 0:
             break
         sp -= 1
-        if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-            cur = shared_stack_io(sp, 0, 0)
-        else:
-            cur = stack[sp]
+        cur = stack[sp]
     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
 
 
@@ -225,10 +219,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     wp.atomic_add(accel.overflow, 0, 1)
                     break
                 near = wp.where(te[1] < te[0], ch[1], ch[0])
-                if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-                    shared_stack_io(sp, wp.where(te[1] < te[0], ch[0], ch[1]), 1)
-                else:
-                    stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                 sp += 1
                 cur = near
                 continue
@@ -276,10 +267,7 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                                 wp.atomic_add(accel.overflow, 0, 1)
                                 return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
                             near = wp.where(te[1] < te[0], ch[1], ch[0])
-                            if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-                                shared_stack_io(sp, wp.where(te[1] < te[0], ch[0], ch[1]), 1)
-                            else:
-                                stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
+                            stack[sp] = wp.where(te[1] < te[0], ch[0], ch[1])
                             sp += 1
                             bcur = near
                             continue
@@ -305,17 +293,11 @@ def traverse(accel: Accel, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float, tim
                     if sp == sp_base:  # this instance's entries are done
                         break
                     sp -= 1
-                    if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-                        bcur = shared_stack_io(sp, 0, 0)
-                    else:
-                        bcur = stack[sp]
+                    bcur = stack[sp]
         if sp == 0:
             break
         sp -= 1
-        if SHARED_STACK == 1 and on_gpu() == 1 and sp < SHARED_ENTRIES:
-            cur = shared_stack_io(sp, 0, 0)
-        else:
-            cur = stack[sp]
+        cur = stack[sp]
     return make_hit(accel, best_t, best_slot, best_inst, best_u, best_v)
 
 

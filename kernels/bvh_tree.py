@@ -129,15 +129,25 @@ def _morton_bits(n_seg, n):
     return bits, seg_bits
 
 
+# above this many primitives CUDA builds with PLOC: one-thread-per-merge hploc has a long serial tail at the
+# top of the tree. H100, benchmarks/bvh.py (session 5), build ms hploc / ploc: 10k 2.9 / 4.2, 100k 9.2 / 4.8,
+# 1M 70 / 6.6, 5.8M 395 / 12.3, 20M 1354 / 29.6, same SAH (4.8 / 4.7 at 20M). The CPU keeps hploc.
+CUDA_PLOC_ABOVE = 32768
+
+
+def default_method(n, device) -> str:
+    return "ploc" if n > CUDA_PLOC_ABOVE and wp.get_device(device).is_cuda else "hploc"
+
+
 def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
                max_depth=STACK_SIZE + 1):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
-    method "hploc" (default: bvh_hploc.py, one launch), "ploc" (rounds of launches) or "lbvh" (None: the
-    LUXWARP_BVH_METHOD environment variable, else hploc); a tree deeper than max_depth (the traversal stack holds depth - 1
+    method "hploc" (bvh_hploc.py, one launch), "ploc" (rounds of launches) or "lbvh" (None: the
+    LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
-    method = method or os.environ.get("LUXWARP_BVH_METHOD", "hploc")  # the env: builder comparisons (benchmarks)
+    method = method or os.environ.get("LUXWARP_BVH_METHOD") or default_method(n, device)  # env: comparisons
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))

@@ -27,14 +27,23 @@ wp.set_module_options({"enable_backward": False})
 INTEGRATOR_CPU_FLAGS = ("-march=native -mllvm=-inline-threshold=40000 "
                         "-mllvm=-inline-cold-callsite-threshold=20000 -mllvm=-slp-recursion-max-depth=4")
 
-# options of the generated render kernels (one Warp module per variant, see path.make_render_path):
-# LUXWARP_CUDA_MAXREG=N caps their registers on CUDA, for occupancy experiments (benchmarks/render.py)
-KERNEL_OPTIONS = {"enable_backward": False, "module": "unique",
-                  "module_options": {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}}
-if os.environ.get("LUXWARP_CUDA_MAXREG"):
-    KERNEL_OPTIONS["cuda_max_registers"] = int(os.environ["LUXWARP_CUDA_MAXREG"])
-if os.environ.get("LUXWARP_FAST_MATH") == "1":  # experiment: approximate division, sqrt and transcendentals
-    KERNEL_OPTIONS["module_options"]["fast_math"] = True
+# LUXWARP_CUDA_MAXREG=N caps the render kernels' registers on CUDA, for occupancy experiments (benchmarks/render.py)
+_MAXREG = int(os.environ["LUXWARP_CUDA_MAXREG"]) if os.environ.get("LUXWARP_CUDA_MAXREG") else None
+
+
+def kernel_options(fast_math: bool = False) -> dict:
+    """Options of a generated render kernel (one Warp module per variant, see path.make_render_path).
+    fast_math: approximate division, sqrt and transcendentals, for the CUDA variants (the CPU's stay
+    exact). On an H100 (session 5, benchmarks/render.py, Cornell box 1024^2 depth 8) it took the path
+    kernel from 134 to 686 Msamples/s (Mitsuba 3 cuda_ad_rgb: 351 in the same run); the rendered image
+    did not change at 8 bits (256^2, 1024 spp, same seed)."""
+    opts = {"enable_backward": False, "module": "unique",
+            "module_options": {"enable_backward": False, "cpu_compiler_flags": INTEGRATOR_CPU_FLAGS}}
+    if fast_math:
+        opts["module_options"]["fast_math"] = True
+    if _MAXREG:
+        opts["cuda_max_registers"] = _MAXREG
+    return opts
 
 MAX_GROUPS = wp.constant(8)
 GroupAcc = wp.types.matrix(shape=(8, 4), dtype=float)  # radiance per light group x wavelength

@@ -15,11 +15,11 @@ from ..materials import MATERIAL_NULL, MaterialTable, material_albedo
 from ..samplers.sampler import SamplerParams
 from ..scene_data import SceneShading
 from ..spectrum import SpectrumTables
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, GroupAcc, IntegratorParams,
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, GroupAcc, IntegratorParams, kernel_options,
                add_emission, add_environment, deposit, direct_lighting, eye_sample, hit_surface,
                offset_origin)
 
-wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
+wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (kernel_options)
 
 
 @wp.struct
@@ -71,13 +71,13 @@ def direct_vertex(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: L
     return st
 
 
-def make_render_direct(general: int, groups: int, features: int = int(KF_ALL)):
+def make_render_direct(general: int, groups: int, features: int = int(KF_ALL), fast_math: bool = False):
     """The directlighting kernel of one variant (see path.make_render_path)."""
     GENERAL = wp.constant(general)
     NG = wp.constant(groups)
     KF = wp.constant(features)
 
-    @wp.kernel(**KERNEL_OPTIONS)
+    @wp.kernel(**kernel_options(fast_math))
     def render_direct(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                       spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
                       film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):

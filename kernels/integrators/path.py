@@ -17,12 +17,11 @@ from ..materials import (MATERIAL_NULL, SAMPLE_NONE, SAMPLE_PASS, MaterialTable,
 from ..samplers.sampler import SamplerParams, sampler_get_keyed
 from ..scene_data import SceneShading, SurfacePoint
 from ..spectrum import SpectrumTables, spectrum_mean
-from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, KERNEL_OPTIONS, MAX_NULL_CROSSINGS, RR_EFFICIENCY,
-               RR_PROBABILITY, SHADOW_DIMS, EyeSample, GroupAcc, IntegratorParams, add_emission, add_environment,
-               add_group, deposit, direct_lighting, eye_sample, hit_surface, offset_origin, ray_eps,
-               shadow_ray, strategy_rays, strategy_weight, surface_material)
+from . import (BOUNCE_DIMS, FAR, FIRST_FREE_DIM, RR_EFFICIENCY, RR_PROBABILITY, EyeSample, GroupAcc,
+               IntegratorParams, add_emission, add_environment, deposit, direct_lighting, eye_sample, hit_surface,
+               kernel_options, offset_origin)
 
-wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (KERNEL_OPTIONS)
+wp.set_module_options({"enable_backward": False})  # its kernels live in modules of their own (kernel_options)
 
 
 @wp.struct
@@ -108,158 +107,7 @@ def start_path(es: EyeSample) -> PathState:
     return st
 
 
-@wp.struct
-class ShadowState:
-    """The shadow rays of one scattering vertex, traced one per loop iteration (unified kernel)."""
-    p: wp.vec3  # the vertex
-    ng: wp.vec3
-    ns: wp.vec3
-    wo: wp.vec3
-    kd: wp.vec4
-    beta: wp.vec4  # path throughput at the vertex (before its scatter)
-    m: int
-    dim: int  # first shadow dimension
-    k: int  # next shadow ray
-    rays: int
-    w: float  # strategy weight
-    o: wp.vec3  # the shadow ray in flight
-    d: wp.vec3
-    t0: float
-    tmax: float
-    c: wp.vec4  # its contribution if unoccluded (beta f Le |cos| / pdf x w)
-    group: int
-    crossings: int  # null surfaces crossed so far
-    active: int  # 1 while a shadow ray is in flight
-    path_ended: int  # the path's own scatter ended it: done once the shadow rays are
-
-
-@wp.func
-def next_shadow_ray(lights: LightTable, sc: SceneShading, mats: MaterialTable, spectra: SpectrumTables,
-                    sampler: SamplerParams, key: wp.uint32, index: int, lam: wp.vec4,
-                    sh: ShadowState, general: int, kf: int) -> ShadowState:
-    """The next shadow ray of the vertex that carries something (direct_lighting's rays in the same
-    order, with the same dimensions), or active = 0 when none is left."""
-    sh.active = 0
-    while sh.k < sh.rays:
-        k = sh.k
-        sh.k = k + 1
-        sr = shadow_ray(lights, sc, mats, spectra, sampler, key, index, sh.dim + SHADOW_DIMS * k, k, sh.p, sh.ng,
-                        sh.ns, sh.m, sh.kd, sh.wo, lam, general, kf)
-        if sr.valid != 0:
-            sh.o = sr.o
-            sh.d = sr.d
-            sh.t0 = 0.0
-            sh.tmax = sr.tmax
-            sh.c = wp.cw_mul(sh.beta, sr.c) * sh.w
-            sh.group = lights.group[sr.light]
-            sh.crossings = 0
-            sh.active = 1
-            return sh
-    return sh
-
-
-def make_render_path_unified(general: int, groups: int, features: int = int(KF_ALL)):
-    """The path kernel with one traversal call site: each loop iteration traces one ray, the
-    path's next ray or one shadow ray of its last vertex, so every lane of a GPU warp traverses
-    in the same iteration (the classic kernel traces shadow rays in a branch of their own) and
-    the kernel holds one traversal stack. Same samples and sums as make_render_path."""
-    GENERAL = wp.constant(general)
-    NG = wp.constant(groups)
-    KF = wp.constant(features)
-
-    @wp.kernel(**KERNEL_OPTIONS)
-    def render_path_unified(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
-                            spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
-                            film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):
-        first = wp.tid() * ip.per_thread
-        end = wp.min(first + ip.per_thread, ip.count)
-        s = first - 1
-        es = EyeSample()
-        st = PathState()
-        st.done = 1
-        sh = ShadowState()
-        any_hit = 1 - sc.has_null  # shadow rays through null surfaces need the closest hits
-        while True:
-            while st.done != 0:  # deposit the finished sample, start the next
-                if s >= first:
-                    if es.ray.valid == 0:
-                        st.alpha = 0.0
-                    deposit(film, spectra, ip, es.lam, st.acc, es.x, es.y, st.alpha, st.z, NG, KF)
-                s = s + 1
-                if s >= end:
-                    return
-                es = eye_sample(cam, sampler, order, ip, s, KF)
-                st = start_path(es)
-                sh.active = 0
-                sh.path_ended = 0
-            o = st.o
-            d = st.d
-            t0 = st.tmin
-            t1 = st.tmax
-            mode = int(0)
-            if sh.active != 0:
-                o = sh.o
-                d = sh.d
-                t0 = sh.t0
-                t1 = sh.tmax
-                mode = any_hit
-            h = traverse(accel, o, d, t0, t1, es.ray.time, mode, GENERAL)
-            if sh.active != 0:
-                blocked = h.hit
-                if any_hit == 0:  # closest hits: past the light, or a null surface to cross
-                    if h.t > sh.tmax:
-                        blocked = 0
-                    elif blocked != 0:
-                        if mats.kind[surface_material(sc, h.inst, h.geom, h.prim, h.kind)] == MATERIAL_NULL:
-                            sh.crossings = sh.crossings + 1
-                            if sh.crossings < MAX_NULL_CROSSINGS:
-                                sh.t0 = h.t + ray_eps(sh.o + sh.d * h.t)
-                                blocked = -1  # trace on from behind it
-                if blocked == 0:
-                    st.acc = add_group(st.acc, sh.group, sh.c, NG)
-                if blocked >= 0:
-                    sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL, KF)
-                    if sh.active == 0 and sh.path_ended != 0:
-                        st.done = 1
-            elif h.hit == 0 or h.t > st.tmax:
-                st = path_escape(lights, spectra, ip, es.lam, st, NG)
-            else:
-                if st.length == 0:
-                    st.z = h.t
-                sp = hit_surface(accel, sc, h, st.o, st.d, es.ray.time, GENERAL)
-                wo = -st.d
-                if st.specular != 0:
-                    st.acc = add_emission(lights, spectra, sp, wo, es.lam, st.beta, st.acc, NG)
-                if st.length == ip.max_depth:
-                    st.done = 1
-                else:
-                    m = sp.material
-                    kd = material_albedo(mats, spectra, m, es.lam)
-                    dim = FIRST_FREE_DIM + st.length * ip.dims_per_bounce
-                    if mats.kind[m] != MATERIAL_NULL and lights.count > 0:
-                        sh.p = sp.p
-                        sh.ng = sp.ng
-                        sh.ns = sp.ns
-                        sh.wo = wo
-                        sh.kd = kd
-                        sh.beta = st.beta
-                        sh.m = m
-                        sh.dim = dim + BOUNCE_DIMS
-                        sh.k = 0
-                        sh.rays = strategy_rays(lights)
-                        sh.w = strategy_weight(lights)
-                        sh.path_ended = 0
-                        sh = next_shadow_ray(lights, sc, mats, spectra, sampler, es.key, es.index, es.lam, sh, GENERAL, KF)
-                    st = path_scatter(mats, sampler, ip, es.key, es.index, dim, sp, m, kd, st, KF)
-                    st.length = st.length + 1
-                    if st.done != 0 and sh.active != 0:  # the shadow rays first
-                        st.done = 0
-                        sh.path_ended = 1
-
-    return render_path_unified
-
-
-def make_render_path(general: int, groups: int, features: int = int(KF_ALL)):
+def make_render_path(general: int, groups: int, features: int = int(KF_ALL), fast_math: bool = False):
     """The path kernel of one variant: general = the traversal mode (bvh_traverse MODE_*),
     groups = light groups kept (1 or MAX_GROUPS). Both are constants of the generated code, so
     the compiler drops what the variant never uses (registers: occupancy on the GPU)."""
@@ -267,7 +115,7 @@ def make_render_path(general: int, groups: int, features: int = int(KF_ALL)):
     NG = wp.constant(groups)
     KF = wp.constant(features)
 
-    @wp.kernel(**KERNEL_OPTIONS)
+    @wp.kernel(**kernel_options(fast_math))
     def render_path(accel: Accel, sc: SceneShading, mats: MaterialTable, lights: LightTable,
                     spectra: SpectrumTables, cam: CameraParams, sampler: SamplerParams,
                     film: FilmDevice, order: wp.array(dtype=int), ip: IntegratorParams):

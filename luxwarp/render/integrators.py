@@ -98,9 +98,8 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
 # overrides it (benchmarks/render.py sweeps).
 CPU_SAMPLES_PER_THREAD = 16
 CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", "8"))
-# the path kernel: "classic" (shadow rays traced where they are made) or "unified" (one traversal call
-# site, one ray per loop iteration); LUXWARP_PATH_KERNEL for comparisons (benchmarks/render.py)
-PATH_KERNEL = os.environ.get("LUXWARP_PATH_KERNEL", "classic")
+# approximate math in the CUDA render kernels (kernels/integrators kernel_options); LUXWARP_FAST_MATH=0 turns it off
+CUDA_FAST_MATH = os.environ.get("LUXWARP_FAST_MATH", "1") != "0"
 # kernel features (kernels/features.py): "auto" compiles each CUDA kernel for what its scene uses (camera,
 # sampler, outlier rejection; fewer registers) and one kernel with every feature on the CPU (fewer
 # compiles; registers do not matter there); "1" specialises everywhere, "0" nowhere
@@ -187,24 +186,22 @@ def launch_integrator(settings, scene, camera, sampler, film, sample_start, spp,
 _KERNELS = {}
 
 
-def integrator_kernel(kind: str, mode: int, groups: int, features: int | None = None):
+def integrator_kernel(kind: str, mode: int, groups: int, features: int | None = None, fast_math: bool = False):
     """The render kernel of one variant (made once per process): `mode` the traversal mode
     (Accel.trace_mode: 2 one world mesh, 0 static meshes, 3 static meshes and quadrics, 1 motion too), `groups` the
-    film's light groups, `features` the kernel_features mask (None: all); a variant is generated
-    code of its own, so a scene compiles only the one it uses."""
+    film's light groups, `features` the kernel_features mask (None: all), fast_math for CUDA; a variant
+    is generated code of its own, so a scene compiles only the one it uses."""
     from luxwarp.kernels.features import KF_ALL
     from luxwarp.kernels.integrators import MAX_GROUPS
 
     key = ("directlighting" if kind == "directlighting" else "path", int(mode),
-           1 if groups <= 1 else int(MAX_GROUPS), int(KF_ALL) if features is None else int(features))
+           1 if groups <= 1 else int(MAX_GROUPS), int(KF_ALL) if features is None else int(features), bool(fast_math))
     if key not in _KERNELS:
         if key[0] == "directlighting":
             from luxwarp.kernels.integrators.direct import make_render_direct as make
-        elif PATH_KERNEL == "unified":
-            from luxwarp.kernels.integrators.path import make_render_path_unified as make
         else:
             from luxwarp.kernels.integrators.path import make_render_path as make
-        _KERNELS[key] = make(int(key[1]), key[2], key[3])
+        _KERNELS[key] = make(int(key[1]), key[2], key[3], key[4])
     return _KERNELS[key]
 
 
@@ -222,16 +219,16 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
     from luxwarp.kernels.film import REJECT_OUTLIERS
 
     kernel = scene_kernel(settings, scene, kernel_features(camera, sampler, film.reject_mode == int(REJECT_OUTLIERS),
-                                                           device))
+                                                           device), fast_math=CUDA_FAST_MATH and not cpu)
     wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
 
 
-def scene_kernel(settings, scene, features: int | None = None):
+def scene_kernel(settings, scene, features: int | None = None, fast_math: bool = False):
     """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode) and feature mask."""
     return integrator_kernel(settings.type, getattr(scene, "trace_mode", 1), contributions_per_sample(scene),
-                             features)
+                             features, fast_math)
 
 
 def contributions_per_sample(scene) -> int:
@@ -263,8 +260,11 @@ class IntegratorRenderer:
 
     def kernel(self):
         """The kernel launches use (their film's outlier setting decides; film_outliers predicts it)."""
+        import warp as wp
+
         return scene_kernel(self.settings, self.scene,
-                            kernel_features(self.camera, self.sampler, self.film_outliers, self.device))
+                            kernel_features(self.camera, self.sampler, self.film_outliers, self.device),
+                            fast_math=CUDA_FAST_MATH and not wp.get_device(self.device).is_cpu)
 
     def launch(self, dev_film, sample_start: int, nspp: int, warmup_samples: int = 0):
         launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,

@@ -177,6 +177,15 @@ WorldEnd
 """
 
 
+def assert_same_film(a, b, device):
+    """Bit for bit on the CPU; on CUDA the variants' generated code contracts multiply-adds
+    differently (last-bit differences, 2e-7 seen on an H100)."""
+    if str(device).startswith("cpu"):
+        np.testing.assert_array_equal(a, b)
+    else:
+        np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+
+
 @pytest.mark.parametrize("integrator", ['"path" "integer maxdepth" [5]', '"directlighting"'])
 def test_kernel_variants_render_the_same_image(tmp_path, device, monkeypatch, integrator):
     """The renderer compiles a lighter kernel for scenes of world meshes only (flat traversal) and for
@@ -188,9 +197,9 @@ def test_kernel_variants_render_the_same_image(tmp_path, device, monkeypatch, in
     ref = render_text(text, tmp_path, device, trace_mode=1)[0]["default"]
     assert ref[..., 1].mean() > 0.0
     for mode in (None, 0, 2):  # None: what the renderer picks (flat here)
-        np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref)
+        assert_same_film(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref, device)
     monkeypatch.setattr(integrators, "contributions_per_sample", lambda scene: 8)  # the 8-group variant
-    np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=None)[0]["default"], ref)
+    assert_same_film(render_text(text, tmp_path, device, trace_mode=None)[0]["default"], ref, device)
 
 
 @pytest.mark.parametrize("integrator", ['"path" "integer maxdepth" [4]', '"directlighting"'])
@@ -201,28 +210,4 @@ def test_static_quadric_variant_renders_as_the_general_one(tmp_path, device, int
     ref = render_text(text, tmp_path, device, trace_mode=1)[0]["default"]
     assert ref[..., 1].mean() > 0.0
     for mode in (None, 3):  # None: what the renderer picks (static here)
-        np.testing.assert_array_equal(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref)
-
-
-NULL_AROUND_POINT_LIGHT = 'AttributeBegin\nMaterial "null"\nTranslate 1 -1 3\nShape "sphere" "float radius" [0.3]\nAttributeEnd'
-
-
-@pytest.mark.parametrize("integrator,extra", [
-    ('"path" "integer maxdepth" [6]', ""),
-    ('"path" "integer maxdepth" [5] "string lightstrategy" ["all"] "integer shadowraycount" [3]', ""),
-    ('"path" "integer maxdepth" [5] "string lightstrategy" ["one"] "integer shadowraycount" [2]', ""),
-    ('"path" "integer maxdepth" [5]', NULL_AROUND_POINT_LIGHT),
-])
-def test_unified_path_kernel_matches_classic(tmp_path, monkeypatch, integrator, extra):
-    """The one-traversal-site path kernel (shadow rays traced in loop iterations of their own) makes
-    the same film bit for bit: same rays, same dimensions, same order of the sums."""
-    import luxwarp.render.integrators as integrators
-
-    text = scene(f"SurfaceIntegrator {integrator}", extra)
-    films = {}
-    for kind in ("classic", "unified"):
-        monkeypatch.setattr(integrators, "PATH_KERNEL", kind)
-        monkeypatch.setattr(integrators, "_KERNELS", {})
-        films[kind] = render_text(text, tmp_path, "cpu", width=12, height=8, spp=4)[0]["default"]
-    np.testing.assert_array_equal(films["unified"], films["classic"])
-    assert films["classic"][..., 1].mean() > 0.0
+        assert_same_film(render_text(text, tmp_path, device, trace_mode=mode)[0]["default"], ref, device)

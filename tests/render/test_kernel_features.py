@@ -81,5 +81,5 @@ def test_scene_kernel_renders_as_the_general_one(camera, sampler, tmp_path, devi
         img, alpha, _ = render_text(text, tmp_path, device, width=12, height=10, spp=8, sampler=sampler)
         images[mode] = (img["default"], alpha)
     assert images["1"][0].max() > 0.01  # lit
-    np.testing.assert_allclose(images["1"][0], images["0"][0], rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(images["1"][0], images["0"][0], rtol=1e-5, atol=1e-6)
     np.testing.assert_array_equal(images["1"][1], images["0"][1])
