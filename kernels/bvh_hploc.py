@@ -32,8 +32,11 @@ wp.set_module_options({"enable_backward": False})
 BUILD_OPTIONS = {"cuda_max_registers": int(os.environ["LUXWARP_BVH_MAXREG"])} if os.environ.get("LUXWARP_BVH_MAXREG") else {}
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
-# LUXWARP_BVH_KEEP="max,min" for experiments (8,4 and 4,2 gave SAH 4.10 / 4.13 on the benchmark mesh)
-_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "8,4").split(",")]
+# LUXWARP_BVH_KEEP="max,min" for experiments. One thread merges a range's lists, so the climb to the root is
+# a serial tail whose cost grows with the lists: on an H100 (session 5, benchmarks/bvh.py) 8,4 built 10k / 1M
+# triangles in 2.9 / 70 ms, 4,2 in 1.7 / 18 ms, with the same SAH (3.8-3.9 / 4.4); 2,1 was faster still but
+# SAH 9-11. On the CPU 8,4 and 4,2 gave SAH 4.10 / 4.13 (100k).
+_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "4,2").split(",")]
 if not 1 <= _KEEP[1] <= _KEEP[0] <= 16:
     raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 16 (the 32-bit masks of the merge buffer)")
 MAX_KEEP = wp.constant(_KEEP[0])
