@@ -123,8 +123,9 @@ def make_render_path(general: int, groups: int, features: int = int(KF_ALL), fas
         regeneration: one loop iteration is one intersection, and a lane whose path ended
         deposits it and starts its next sample before the warp's next intersection, so on the
         GPU the lanes of a warp stay busy instead of idling until the warp's longest path ends.
-        (This shape, intersection code outside any branch, keeps 160 registers on sm_90; an
-        if/else around it took 214.) The vertex loop is written out here, not in a @wp.func: a
+        (This shape, intersection code outside any branch, kept 160 registers on sm_90 where an
+        if/else around it took 214; the flat variant with the Cornell box's features now takes 118.)
+        The vertex loop is written out here, not in a @wp.func: a
         call that is not inlined copies every scene struct (kilobytes) per vertex on cpu."""
         first = wp.tid() * ip.per_thread
         end = wp.min(first + ip.per_thread, ip.count)

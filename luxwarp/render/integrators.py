@@ -94,7 +94,9 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
 # cpu: samples per kernel thread. A cpu launch runs its threads one after the other, each
 # first copying the kernel's arguments (several KB of structs); a few samples per thread
 # amortise that. On the GPU the path kernel regenerates (a lane whose path ended starts its
-# next sample at once), so a few samples per thread keep the warps full; LUXWARP_CUDA_SAMPLES_PER_THREAD
+# next sample at once), so a few samples per thread keep the warps full (H100, Cornell box 1024^2, fast
+# math: 4 / 8 / 16 per thread gave 654 / 686 / 700 Msamples/s in one run, 1 gave 585 in another);
+# LUXWARP_CUDA_SAMPLES_PER_THREAD
 # overrides it (benchmarks/render.py sweeps).
 CPU_SAMPLES_PER_THREAD = 16
 CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", "8"))
