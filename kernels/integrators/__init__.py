@@ -120,18 +120,17 @@ def hit_surface(accel: Accel, sc: SceneShading, h: Hit, o: wp.vec3, d: wp.vec3, 
         sp = triangle_surface(sc, h.inst, sc.mesh_tri_start[h.geom] + h.prim, h.u, h.v, sc.inst_nmat[h.inst])
         sp.p = o + d * h.t
         return sp
-    if general == MODE_STATIC:
-        return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, sc.inst_nmat[h.inst])
-    nmat = wp.mat33(0.0)
+    nmat = wp.mat33(0.0)  # a static quadric's surface takes its own matrices
     if h.kind == 0:
-        nmat = sc.inst_nmat[h.inst]
-        if accel.inst_motion[h.inst] >= 0:
-            nmat = normal_matrix(world_from_instance(accel, h.inst, time))
-    elif accel.inst_motion[h.inst] >= 0:  # a quadric of a MotionInstance: its transform at the ray's time
+        nmat = sc.inst_nmat[h.inst]  # mesh instances only: quadric instances come after them in Hit.inst
+    if general == MODE_GENERAL and accel.inst_motion[h.inst] >= 0:
         m = world_from_instance(accel, h.inst, time)
-        sp = quadric_surface(sc, h.geom, o + d * h.t, h.u, h.v, wp.inverse(m), normal_matrix(m))
-        sp.p = o + d * h.t
-        return sp
+        if h.kind == 0:
+            nmat = normal_matrix(m)
+        else:  # a quadric of a MotionInstance: its whole transform at the ray's time
+            sp = quadric_surface(sc, h.geom, o + d * h.t, h.u, h.v, wp.inverse(m), normal_matrix(m))
+            sp.p = o + d * h.t
+            return sp
     return surface_at(sc, h.inst, h.geom, h.prim, h.kind, h.u, h.v, o + d * h.t, nmat)
 
 
