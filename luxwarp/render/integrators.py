@@ -96,8 +96,7 @@ def _substitute_depth(s: IntegratorSettings, ent, requested: str) -> None:
 # amortise that. On the GPU the path kernel regenerates (a lane whose path ended starts its
 # next sample at once), so a few samples per thread keep the warps full (H100, Cornell box 1024^2, fast
 # math: 4 / 8 / 16 per thread gave 654 / 686 / 700 Msamples/s in one run, 1 gave 585 in another);
-# LUXWARP_CUDA_SAMPLES_PER_THREAD
-# overrides it (benchmarks/render.py sweeps).
+# LUXWARP_CUDA_SAMPLES_PER_THREAD overrides it (benchmarks/render.py sweeps).
 CPU_SAMPLES_PER_THREAD = 16
 CUDA_SAMPLES_PER_THREAD = int(os.environ.get("LUXWARP_CUDA_SAMPLES_PER_THREAD", "8"))
 # approximate math in the CUDA render kernels (kernels/integrators kernel_options); LUXWARP_FAST_MATH=0 turns it off
@@ -220,17 +219,20 @@ def _launch(settings, scene, camera, sampler, film, sample_start, spp, device, o
     ip = integrator_params(settings, scene, extent, sample_start, spp, count, per_thread)
     from luxwarp.kernels.film import REJECT_OUTLIERS
 
-    kernel = scene_kernel(settings, scene, kernel_features(camera, sampler, film.reject_mode == int(REJECT_OUTLIERS),
-                                                           device), fast_math=CUDA_FAST_MATH and not cpu)
+    kernel = scene_kernel(settings, scene, camera, sampler, film.reject_mode == int(REJECT_OUTLIERS), device)
     wp.launch(kernel, dim=(count + per_thread - 1) // per_thread,
               inputs=[scene.accel, scene.shading, scene.materials, scene.lights, scene.spectra,
                       camera, sampler, film, order, ip], device=device)
 
 
-def scene_kernel(settings, scene, features: int | None = None, fast_math: bool = False):
-    """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode) and feature mask."""
+def scene_kernel(settings, scene, camera, sampler, outliers: bool, device):
+    """The kernel variant for this ShadingScene (scene.trace_mode: Accel.trace_mode), camera, sampler,
+    film (outliers: it rejects outliers) and device: the one place that picks it."""
+    import warp as wp
+
     return integrator_kernel(settings.type, getattr(scene, "trace_mode", 1), contributions_per_sample(scene),
-                             features, fast_math)
+                             kernel_features(camera, sampler, outliers, device),
+                             CUDA_FAST_MATH and not wp.get_device(device).is_cpu)
 
 
 def contributions_per_sample(scene) -> int:
@@ -262,11 +264,7 @@ class IntegratorRenderer:
 
     def kernel(self):
         """The kernel launches use (their film's outlier setting decides; film_outliers predicts it)."""
-        import warp as wp
-
-        return scene_kernel(self.settings, self.scene,
-                            kernel_features(self.camera, self.sampler, self.film_outliers, self.device),
-                            fast_math=CUDA_FAST_MATH and not wp.get_device(self.device).is_cpu)
+        return scene_kernel(self.settings, self.scene, self.camera, self.sampler, self.film_outliers, self.device)
 
     def launch(self, dev_film, sample_start: int, nspp: int, warmup_samples: int = 0):
         launch_integrator(self.settings, self.scene, self.camera, self.sampler, dev_film,
