@@ -12,7 +12,8 @@ from luxwarp.kernels.bvh_common import clz64
 
 wp.set_module_options({"enable_backward": False})
 
-REDUCE_CHUNK = wp.constant(256)  # primitives per thread in the segment-bounds reduction (few atomics)
+REDUCE_CHUNK = 256  # primitives per warp in the segment-bounds reduction (few atomics)
+REDUCE_PER_LANE = wp.constant(REDUCE_CHUNK // 32)
 
 
 @wp.kernel
@@ -41,8 +42,55 @@ def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtyp
     seg_bhi[s] = wp.vec3(-3.0e38)
 
 
+# The reduction's warp-wide steps: a CUDA warp combines its lanes' partial bounds with shuffles and lane 0
+# flushes them (one set of atomics per 256 primitives); on the CPU each thread is its own "warp".
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+for (int o = 16; o > 0; o >>= 1) {
+    x.c[0] = fminf(x.c[0], __shfl_xor_sync(0xffffffffu, x.c[0], o));
+    x.c[1] = fminf(x.c[1], __shfl_xor_sync(0xffffffffu, x.c[1], o));
+    x.c[2] = fminf(x.c[2], __shfl_xor_sync(0xffffffffu, x.c[2], o));
+}
+#endif
+return x;
+"""
+)
+def warp_min3(x: wp.vec3) -> wp.vec3: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+for (int o = 16; o > 0; o >>= 1) {
+    x.c[0] = fmaxf(x.c[0], __shfl_xor_sync(0xffffffffu, x.c[0], o));
+    x.c[1] = fmaxf(x.c[1], __shfl_xor_sync(0xffffffffu, x.c[1], o));
+    x.c[2] = fmaxf(x.c[2], __shfl_xor_sync(0xffffffffu, x.c[2], o));
+}
+#endif
+return x;
+"""
+)
+def warp_max3(x: wp.vec3) -> wp.vec3: ...
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+return (threadIdx.x & 31) == 0 ? 1 : 0;
+#else
+return 1;
+#endif
+"""
+)
+def warp_leader() -> int: ...
+
+
 @wp.kernel
 def reduce_segment_bounds(
+    from_triangles: int,  # 1: the boxes are computed here from points / indices and written to lower / upper
+    points: wp.array(dtype=wp.vec3),
+    indices: wp.array(dtype=wp.int32),
     lower: wp.array(dtype=wp.vec3),
     upper: wp.array(dtype=wp.vec3),
     seg: wp.array(dtype=wp.int32),
@@ -52,39 +100,60 @@ def reduce_segment_bounds(
     seg_blo: wp.array(dtype=wp.vec3),
     seg_bhi: wp.array(dtype=wp.vec3),
 ):
-    """Per segment: centroid bounds (for the Morton grid) and box bounds; one thread per chunk of primitives,
-    flushing with atomics whenever the segment changes (primitives are grouped by segment)."""
-    c = wp.tid()
-    first = c * REDUCE_CHUNK
-    last = wp.min(first + REDUCE_CHUNK, n)
-    cur = seg[first]
-    clo = wp.vec3(3.0e38)
-    chi = wp.vec3(-3.0e38)
-    blo = wp.vec3(3.0e38)
-    bhi = wp.vec3(-3.0e38)
-    for i in range(first, last):
-        s = seg[i]
-        if s != cur:
-            wp.atomic_min(seg_clo, cur, clo)
-            wp.atomic_max(seg_chi, cur, chi)
-            wp.atomic_min(seg_blo, cur, blo)
-            wp.atomic_max(seg_bhi, cur, bhi)
-            cur = s
-            clo = wp.vec3(3.0e38)
-            chi = wp.vec3(-3.0e38)
-            blo = wp.vec3(3.0e38)
-            bhi = wp.vec3(-3.0e38)
-        lo = lower[i]
-        hi = upper[i]
-        cen = 0.5 * (lo + hi)
-        clo = wp.min(clo, cen)
-        chi = wp.max(chi, cen)
-        blo = wp.min(blo, lo)
-        bhi = wp.max(bhi, hi)
-    wp.atomic_min(seg_clo, cur, clo)
-    wp.atomic_max(seg_chi, cur, chi)
-    wp.atomic_min(seg_blo, cur, blo)
-    wp.atomic_max(seg_bhi, cur, bhi)
+    """Per segment: centroid bounds (for the Morton grid) and box bounds. 32 threads (a CUDA warp) per
+    chunk of REDUCE_CHUNK primitives, each thread every 32nd of them (coalesced, independent loads). A
+    chunk inside one segment (the common case: primitives are grouped by segment) is combined across the
+    warp and flushed once; a chunk that straddles segments flushes per primitive. Launch 32 threads per
+    chunk (whole warps: no thread may leave before the shuffles)."""
+    t = wp.tid()
+    lane = t % 32
+    first = (t / 32) * (32 * REDUCE_PER_LANE)
+    last = wp.min(first + REDUCE_CHUNK, n) - 1
+    if first <= last:  # the same for the whole warp
+        uniform = int(seg[first] == seg[last])
+        clo = wp.vec3(3.0e38)
+        chi = wp.vec3(-3.0e38)
+        blo = wp.vec3(3.0e38)
+        bhi = wp.vec3(-3.0e38)
+        for j in range(REDUCE_PER_LANE):  # unrolled
+            i = first + 32 * j + lane
+            if i <= last:
+                lo = wp.vec3()
+                hi = wp.vec3()
+                if from_triangles == 1:
+                    a = points[indices[3 * i + 0]]
+                    b = points[indices[3 * i + 1]]
+                    c = points[indices[3 * i + 2]]
+                    lo = wp.min(wp.min(a, b), c)
+                    hi = wp.max(wp.max(a, b), c)
+                    lower[i] = lo
+                    upper[i] = hi
+                else:
+                    lo = lower[i]
+                    hi = upper[i]
+                cen = 0.5 * (lo + hi)
+                if uniform == 1:
+                    clo = wp.min(clo, cen)
+                    chi = wp.max(chi, cen)
+                    blo = wp.min(blo, lo)
+                    bhi = wp.max(bhi, hi)
+                else:
+                    s = seg[i]
+                    wp.atomic_min(seg_clo, s, cen)
+                    wp.atomic_max(seg_chi, s, cen)
+                    wp.atomic_min(seg_blo, s, lo)
+                    wp.atomic_max(seg_bhi, s, hi)
+        if uniform == 1:
+            clo = warp_min3(clo)
+            chi = warp_max3(chi)
+            blo = warp_min3(blo)
+            bhi = warp_max3(bhi)
+            if warp_leader() == 1:
+                s = seg[first]
+                wp.atomic_min(seg_clo, s, clo)
+                wp.atomic_max(seg_chi, s, chi)
+                wp.atomic_min(seg_blo, s, blo)
+                wp.atomic_max(seg_bhi, s, bhi)
 
 
 @wp.func

@@ -140,8 +140,9 @@ def default_method(n, device) -> str:
 
 
 def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
-               max_depth=STACK_SIZE + 1):  # fmt: skip
-    """lower/upper: wp.array(vec3) primitive boxes; seg: wp.array(int32) nondecreasing segment ids.
+               max_depth=STACK_SIZE + 1, triangles=None):  # fmt: skip
+    """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
+    given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids.
     method "hploc" (bvh_hploc.py, one launch), "ploc" (rounds of launches) or "lbvh" (None: the
     LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
@@ -159,7 +160,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
                     seg_box[2], seg_box[3], 0, 0)
     phases = _Phases(device, f"{method} n={n}") if PROFILE else None
-    keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device)
+    keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles)
     if phases:
         phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
@@ -183,11 +184,14 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     return tree
 
 
-def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device):
-    """Segment bounds, 64-bit Morton keys, radix sort: (keys, order) of length 2n (sort scratch), seg shift."""
+def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None):
+    """Segment bounds (and first the primitive boxes, from triangles = (points, indices) if given), 64-bit
+    Morton keys, radix sort: (keys, order) of length 2n (sort scratch), seg shift."""
     n = lower.shape[0]
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
-    launch(bvh_build.reduce_segment_bounds, chunks, [lower, upper, seg, n, *seg_box], device)
+    points, indices = triangles if triangles is not None else (lower, constant_zeros(1, device))  # (unread)
+    launch(bvh_build.reduce_segment_bounds, 32 * chunks,
+           [int(triangles is not None), points, indices, lower, upper, seg, n, *seg_box], device)  # fmt: skip
     bits, seg_bits = _morton_bits(n_seg, n)
     keys = scratch("keys", 2 * n, wp.uint64, device)
     order = scratch("order", 2 * n, wp.int32, device)
@@ -235,17 +239,21 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
 
 
 def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):
-    """One launch (bvh_hploc.py) builds, collapses and lays out the tree; one read-back (depth)."""
+    """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots; one read-back."""
     m = n - 1
     counters = scratch("hploc_counters", 4, wp.int32, device, zero=True)
+    node_box = scratch("hploc_box", 2 * m, wp.vec3, device)
+    node_info = scratch("hploc_info", m, wp.vec4i, device)
+    roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
+    roots_raw.fill_(-1)
+    work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_clist", 2 * n, wp.vec4, device),
+            scratch("hploc_clist_n", n, wp.int32, device), counters, node_box, node_info, roots_raw]
+    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
     nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
-    roots = wp.full(n_seg, -1, dtype=wp.int32, device=device)
-    work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_lists", 2 * n, wp.int32, device),
-            counters, scratch("hploc_box", 2 * m, wp.vec3, device), scratch("hploc_cost", m, float, device),
-            scratch("hploc_info", m, wp.vec4i, device)]
-    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work, nodes, order_out, roots],
-           device)  # fmt: skip
+    roots = wp.empty(n_seg, dtype=wp.int32, device=device)
+    launch(bvh_hploc.hploc_layout, m + n_seg,
+           [n, order, lower, upper, node_box, node_info, roots_raw, counters, nodes, order_out, roots], device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     if phases:
         phases.mark("hploc")

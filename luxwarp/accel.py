@@ -310,11 +310,10 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     device = points.device
     lower = scratch("tri_lo", n, wp.vec3, device)
     upper = scratch("tri_hi", n, wp.vec3, device)
-    if n:
-        launch(bvh_build.compute_triangle_bounds, n, [points, indices, lower, upper], device)
     tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
-                      max_depth=blas_depth_limit(1) if max_depth is None else max_depth)  # fmt: skip
+                      max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
+                      triangles=(points, indices))  # fmt: skip
     tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4)
     tri_prim = wp.empty(max(n, 1), dtype=wp.int32)
     if n:

@@ -163,6 +163,41 @@ def test_triangle_bounds_kernel(device):
     np.testing.assert_allclose(hi.numpy()[0], [1, 5, 3])
 
 
+@pytest.mark.parametrize("from_triangles", [0, 1])
+def test_segment_bounds_reduction(device, from_triangles):
+    """Per-segment box and centroid bounds against numpy, with segments that fill, straddle and skip the
+    reduction's chunks of 256 primitives (one of them empty), from boxes and from triangles."""
+    sizes = [1, 255, 0, 257, 1000, 3, 512, 40]
+    seg = np.repeat(np.arange(len(sizes), dtype=np.int32), sizes)
+    n = len(seg)
+    rng = np.random.default_rng(7)
+    pts = (rng.normal(0, 1, (3 * n, 3)) + seg.repeat(3)[:, None]).astype(np.float32)
+    idx = np.arange(3 * n, dtype=np.int32)
+    tri = pts.reshape(n, 3, 3)
+    lo_np, hi_np = tri.min(1), tri.max(1)
+    dev = lambda a, t=wp.vec3: wp.array(a, dtype=t, device=device)  # noqa: E731
+    lower = dev(lo_np if not from_triangles else np.zeros_like(lo_np))
+    upper = dev(hi_np if not from_triangles else np.zeros_like(hi_np))
+    boxes = [wp.zeros(len(sizes), dtype=wp.vec3, device=device) for _ in range(4)]
+    wp.launch(bvh_build.init_segment_bounds, len(sizes), inputs=boxes, device=device)
+    chunks = -(-n // bvh_build.REDUCE_CHUNK)
+    wp.launch(bvh_build.reduce_segment_bounds, 32 * chunks, inputs=[from_triangles, dev(pts), dev(idx, wp.int32),
+              lower, upper, dev(seg, wp.int32), n, *boxes], device=device)  # fmt: skip
+    np.testing.assert_array_equal(lower.numpy(), lo_np)
+    np.testing.assert_array_equal(upper.numpy(), hi_np)
+    clo, chi, blo, bhi = (b.numpy() for b in boxes)
+    cen = 0.5 * (lo_np + hi_np)
+    for s_id, size in enumerate(sizes):
+        if size == 0:
+            assert clo[s_id][0] > 1e38 and bhi[s_id][0] < -1e38  # untouched: still empty
+            continue
+        m = seg == s_id
+        np.testing.assert_array_equal(blo[s_id], lo_np[m].min(0))
+        np.testing.assert_array_equal(bhi[s_id], hi_np[m].max(0))
+        np.testing.assert_allclose(clo[s_id], cen[m].min(0), rtol=1e-6)
+        np.testing.assert_allclose(chi[s_id], cen[m].max(0), rtol=1e-6)
+
+
 def test_many_meshes_more_than_the_tail(device):
     """More meshes than PLOC's single-block tail handles: the rounds end with one cluster per mesh."""
     n_mesh, per = 300, 3
