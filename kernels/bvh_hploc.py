@@ -334,6 +334,216 @@ def hploc_build(
         k += m
 
 
+@wp.func
+def pick_i(v: vec_li, j: int) -> int:
+    """v[j] for a runtime j, as a chain of selects over constant indices: the merge buffer stays in
+    registers (a runtime index would put it in local memory, which spills to L2 on a full GPU)."""
+    r = v[0]
+    for q in range(1, LIST):
+        r = wp.where(q == j, v[q], r)
+    return r
+
+
+@wp.func
+def pick_f(v: vec_lf, j: int) -> float:
+    r = v[0]
+    for q in range(1, LIST):
+        r = wp.where(q == j, v[q], r)
+    return r
+
+
+@wp.func
+def put_i(v: vec_li, j: int, x: int) -> vec_li:
+    r = v
+    for q in range(LIST):
+        r[q] = wp.where(q == j, x, r[q])
+    return r
+
+
+@wp.func
+def put_f(v: vec_lf, j: int, x: float) -> vec_lf:
+    r = v
+    for q in range(LIST):
+        r[q] = wp.where(q == j, x, r[q])
+    return r
+
+
+@wp.kernel(**BUILD_OPTIONS)
+def hploc_build_registers(
+    keys: wp.array(dtype=wp.uint64),
+    order: wp.array(dtype=wp.int32),
+    prim_lower: wp.array(dtype=wp.vec3),
+    prim_upper: wp.array(dtype=wp.vec3),
+    n: int,
+    seg_shift: int,
+    c_trav: float,
+    c_isect: float,
+    max_leaf: int,
+    other: wp.array(dtype=wp.int32),
+    clist: wp.array(dtype=wp.vec4),
+    clist_n: wp.array(dtype=wp.int32),
+    counters: wp.array(dtype=wp.int32),
+    node_box: wp.array(dtype=wp.vec3),
+    node_info: wp.array(dtype=wp.vec4i),
+    roots_raw: wp.array(dtype=wp.int32),
+):
+    """hploc_build with the merge buffer in registers: every buffer index is a constant after unrolling.
+    Slots 0 .. MAX_KEEP - 1 hold the left child's list, MAX_KEEP .. the right one's; a bit mask marks
+    the live entries, so a merge writes slot a and clears slot b without moving entries. The thread
+    going on reloads both lists (its own too) in one batch of independent loads."""
+    i = wp.tid()
+    lo_i = int(i)
+    hi_i = int(i)
+    ids = new_list_i()
+    meta = new_list_i()
+    xa = new_list_f()
+    ya = new_list_f()
+    za = new_list_f()
+    xb = new_list_f()
+    yb = new_list_f()
+    zb = new_list_f()
+    p = order[i]
+    lo = prim_lower[p]
+    hi = prim_upper[p]
+    ids[0] = i
+    meta[0] = 1
+    xa[0] = lo[0]
+    ya[0] = lo[1]
+    za[0] = lo[2]
+    xb[0] = hi[0]
+    yb[0] = hi[1]
+    zb[0] = hi[2]
+    mask = int(1)
+    k = int(1)
+    while True:
+        root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
+        target = int(k)
+        if root == 1:
+            target = 1
+        elif k > MAX_KEEP:
+            target = MIN_KEEP
+        if target < k:
+            x = wp.atomic_add(counters, 0, k - target)
+            while k > target:
+                a = int(-1)  # the first live pair stands when every area is inf or NaN
+                b = int(-1)
+                best = float(wp.inf)
+                for u in range(LIST):
+                    for v in range(LIST):
+                        if v > u:
+                            if ((mask >> u) & (mask >> v) & 1) == 1:
+                                ex = wp.max(xb[u], xb[v]) - wp.min(xa[u], xa[v])
+                                ey = wp.max(yb[u], yb[v]) - wp.min(ya[u], ya[v])
+                                ez = wp.max(zb[u], zb[v]) - wp.min(za[u], za[v])
+                                d = ex * ey + ey * ez + ez * ex
+                                if a < 0 or d < best:
+                                    best = d
+                                    a = u
+                                    b = v
+                la = wp.vec3(pick_f(xa, a), pick_f(ya, a), pick_f(za, a))
+                ha = wp.vec3(pick_f(xb, a), pick_f(yb, a), pick_f(zb, a))
+                lb = wp.vec3(pick_f(xa, b), pick_f(ya, b), pick_f(za, b))
+                hb = wp.vec3(pick_f(xb, b), pick_f(yb, b), pick_f(zb, b))
+                ma = pick_i(meta, a)
+                mb = pick_i(meta, b)
+                nlo = wp.min(la, lb)
+                nhi = wp.max(ha, hb)
+                collapse = int(0)
+                c = int(0)
+                if ma < LEAF_META and mb < LEAF_META:
+                    c = ma + mb
+                    cost_a = c_isect * float(ma) * box_area(la, ha)
+                    cost_b = c_isect * float(mb) * box_area(lb, hb)
+                    dec = sah_collapse(box_area(nlo, nhi), c, cost_a, cost_b, c_trav, c_isect, max_leaf)
+                    collapse = int(dec[1])
+                new_meta = c
+                if collapse == 0:
+                    c = 0
+                    new_meta = LEAF_META * (1 + (wp.max(ma, mb) >> 4))
+                node_box[x] = nlo
+                node_box[n - 1 + x] = nhi
+                node_info[x] = wp.vec4i(pick_i(ids, a), pick_i(ids, b), c, collapse)
+                ids = put_i(ids, a, n + x)
+                meta = put_i(meta, a, new_meta)
+                xa = put_f(xa, a, nlo[0])
+                ya = put_f(ya, a, nlo[1])
+                za = put_f(za, a, nlo[2])
+                xb = put_f(xb, a, nhi[0])
+                yb = put_f(yb, a, nhi[1])
+                zb = put_f(zb, a, nhi[2])
+                mask = mask & ~(1 << b)
+                x += 1
+                k -= 1
+        if root == 1:
+            r = int(0)
+            for j in range(LIST - 1, -1, -1):
+                if (mask >> j) & 1 == 1:
+                    r = j
+            roots_raw[segment_of(keys, lo_i, seg_shift)] = pick_i(ids, r)
+            wp.atomic_max(counters, 2, (pick_i(meta, r) >> 4) + 1)
+            return
+        # ---- publish the live entries (compacted) and climb ----
+        q = int(0)
+        for j in range(LIST):
+            if (mask >> j) & 1 == 1:
+                clist[2 * (lo_i + q)] = wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j]))
+                clist[2 * (lo_i + q) + 1] = wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j]))
+                q += 1
+        clist_n[lo_i] = q
+        parent = int(0)
+        left = int(0)
+        if lo_i == 0:
+            left = 1
+        elif hi_i != n - 1:
+            left = split_before(keys, hi_i, lo_i - 1)
+        if left == 1:
+            parent = hi_i
+        else:
+            parent = lo_i - 1
+        memory_fence()
+        prev = int(0)
+        if left == 1:
+            prev = wp.atomic_exch(other, parent, lo_i + 1)
+        else:
+            prev = wp.atomic_exch(other, parent, hi_i + 1)
+        if prev == 0:
+            return
+        memory_fence()
+        if left == 1:
+            hi_i = prev - 1
+        else:
+            lo_i = prev - 1
+        # the merged range [lo_i, hi_i] splits after parent: both lists, loaded together (entries past a
+        # list's count are loaded too, within the array, and masked off)
+        m_left = load_int_coherent(clist_n, lo_i)
+        m_right = load_int_coherent(clist_n, parent + 1)
+        for j in range(MAX_KEEP):
+            if lo_i + j < n:
+                e0 = load_vec4_coherent(clist, 2 * (lo_i + j))
+                e1 = load_vec4_coherent(clist, 2 * (lo_i + j) + 1)
+                ids[j] = float_bits_as_int(e0[3])
+                meta[j] = float_bits_as_int(e1[3])
+                xa[j] = e0[0]
+                ya[j] = e0[1]
+                za[j] = e0[2]
+                xb[j] = e1[0]
+                yb[j] = e1[1]
+                zb[j] = e1[2]
+            if parent + 1 + j < n:
+                e2 = load_vec4_coherent(clist, 2 * (parent + 1 + j))
+                e3 = load_vec4_coherent(clist, 2 * (parent + 1 + j) + 1)
+                ids[MAX_KEEP + j] = float_bits_as_int(e2[3])
+                meta[MAX_KEEP + j] = float_bits_as_int(e3[3])
+                xa[MAX_KEEP + j] = e2[0]
+                ya[MAX_KEEP + j] = e2[1]
+                za[MAX_KEEP + j] = e2[2]
+                xb[MAX_KEEP + j] = e3[0]
+                yb[MAX_KEEP + j] = e3[1]
+                zb[MAX_KEEP + j] = e3[2]
+        mask = ((1 << m_left) - 1) | (((1 << m_right) - 1) << MAX_KEEP)
+        k = m_left + m_right
+
+
 @wp.kernel
 def hploc_layout(
     n: int,

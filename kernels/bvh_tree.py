@@ -19,6 +19,7 @@ PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
 MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
 SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
+HPLOC_KERNEL = os.environ.get("LUXWARP_HPLOC_KERNEL", "registers")  # or "local": the merge buffer in local memory
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
 
@@ -248,7 +249,8 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     roots_raw.fill_(-1)
     work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_clist", 2 * n, wp.vec4, device),
             scratch("hploc_clist_n", n, wp.int32, device), counters, node_box, node_info, roots_raw]
-    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
+    kernel = bvh_hploc.hploc_build_registers if HPLOC_KERNEL == "registers" else bvh_hploc.hploc_build
+    launch(kernel, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
     nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
