@@ -383,6 +383,7 @@ def _instance_tables(instances, blas_lo, blas_hi, quad_lo, quad_hi):
 
 
 _FLAT_TABLES = {}
+_FLAT_INSTANCES = [InstanceInput(0, np.eye(4))]  # the one-mesh scene's instance (read only)
 _SINGLE_LEAF = {}
 
 
@@ -434,6 +435,9 @@ def _finish(device, blas, meshes, quadrics, instances):
     from luxwarp.kernels.bvh_tree import build_tree, constant_zeros
 
     tree, tri_verts, tri_prim = blas
+    if instances is None and quadrics is None and len(meshes) == 1:  # the common scene, without the checks below
+        return _accel_struct(device, tree, tri_verts, tri_prim, _single_leaf_tree(device), -(0 * 16 + 1) - 1,
+                             _flat_tables(device), meshes, _FLAT_INSTANCES, True)
     if instances is None:
         instances = _default_instances(meshes, quadrics)
     n_q = 0 if quadrics is None else len(quadrics.kinds)
@@ -482,18 +486,64 @@ def _finish(device, blas, meshes, quadrics, instances):
     return _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat)
 
 
+def _clone_struct(template):
+    """A copy of a Warp struct instance: its ctypes value and its Python field references (arrays kept
+    alive). Setting a dozen array fields anew costs about as much host time as a small build's launches."""
+    out = object.__new__(type(template))
+    object.__setattr__(out, "_ctype", type(template._ctype).from_buffer_copy(template._ctype))
+    out.__dict__.update({k: v for k, v in template.__dict__.items() if k != "_ctype"})
+    return out
+
+
+def _flat_template(device, tlas, tlas_root, arrays):
+    """The Accel struct with the flat scene's constant fields (instance tree and tables) set, per device;
+    None if copying it does not reproduce a struct built field by field (a Warp whose struct internals
+    differ: then every build sets every field)."""
+    import warp as wp
+
+    from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
+
+    key = str(wp.get_device(device))
+    if key not in _FLAT_TEMPLATE:
+        def fill(s):
+            s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
+            s.tlas_root = tlas_root
+            for name, array in arrays.items():
+                setattr(s, name, array)
+            return s
+
+        template = fill(AccelStruct())
+        probe, direct = _clone_struct(template), AccelStruct()
+        for s in (probe, direct):  # any arrays of the right types stand in for a build's
+            s.blas_nodes = s.tri_verts = tlas.nodes
+            s.blas_root = s.tri_prim = s.overflow = tlas.order
+        fill(direct)
+        same = bytes(probe._ctype) == bytes(direct._ctype) and probe.__dict__.keys() == direct.__dict__.keys()
+        _FLAT_TEMPLATE[key] = template if same else None
+    return _FLAT_TEMPLATE[key]
+
+
+_FLAT_TEMPLATE = {}
+
+
 def _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat):
     import warp as wp
 
     from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
 
-    s = AccelStruct()
+    template = None
+    if flat and arrays is _flat_tables(device):  # its constant fields are set once, then copied (host time)
+        template = _flat_template(device, tlas, tlas_root, arrays)
+    if template is not None:
+        s = _clone_struct(template)
+    else:
+        s = AccelStruct()
+        s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
+        s.tlas_root = tlas_root
+        for name, array in arrays.items():
+            setattr(s, name, array)
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
-    s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
-    s.tlas_root = tlas_root
-    for name, array in arrays.items():
-        setattr(s, name, array)
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
     return Accel(device, s, tree, tlas, len(meshes), len(instances), sum(i.kind == KIND_QUADRIC for i in instances),
                  sum(i.world_from_instance_end is not None for i in instances), flat)  # fmt: skip

@@ -288,3 +288,16 @@ def test_later_build_of_same_size_leaves_earlier_tree_intact(device, method):
     boxes_tree(lo2, lo2 + 0.05, seg, 1, device, method)
     for a, b in zip((first.nodes, first.order, first.roots), saved):
         np.testing.assert_array_equal(a.numpy(), b)
+
+
+def test_one_mesh_accels_keep_their_own_arrays(device):
+    """One-mesh scenes share a template of the Accel struct's constant fields (accel._flat_template):
+    two such accels of the same size each trace their own mesh."""
+    quad = lambda z: MeshInput(np.array([[-1, -1, z], [1, -1, z], [1, 1, z], [-1, 1, z]], np.float32),  # noqa: E731
+                               np.array([[0, 1, 2], [0, 2, 3]], np.int32))  # fmt: skip
+    near, far = build_accel(device, [quad(1.0)]), build_accel(device, [quad(3.0)])
+    o, d = np.zeros((1, 3), np.float32), np.array([[0.1, 0.2, 1.0]], np.float32)
+    assert near.device_struct() is not far.device_struct()
+    np.testing.assert_allclose(trace(near, o, d, device)["t"], [1.0], rtol=1e-6)
+    np.testing.assert_allclose(trace(far, o, d, device)["t"], [3.0], rtol=1e-6)
+    np.testing.assert_allclose(trace(near, o, d, device)["t"], [1.0], rtol=1e-6)
