@@ -545,6 +545,19 @@ def hploc_build_registers(
 
 
 @wp.kernel
+def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32),
+               roots_raw: wp.array(dtype=wp.int32)):  # fmt: skip
+    """The climb's zeroed state in one launch (instead of three fills)."""
+    t = wp.tid()
+    if t < n - 1:
+        other[t] = 0
+    if t < n_seg:
+        roots_raw[t] = -1
+    if t < 4:
+        counters[t] = 0
+
+
+@wp.kernel
 def hploc_layout(
     n: int,
     order: wp.array(dtype=wp.int32),
@@ -573,11 +586,11 @@ def hploc_layout(
                 ref = encode_ref(slot, size)
         roots[t - (n - 1)] = ref
         return
-    if t >= counters[0]:
+    if t >= counters[0] or node_info[t][3] == 1:  # not created (n - segments nodes are), or inside a leaf
+        for r in range(4):
+            nodes[4 * t + r] = wp.vec4(0.0)
         return
     info = node_info[t]
-    if info[3] == 1:
-        return  # inside a leaf
     c0 = info[0]
     c1 = info[1]
     s0 = leaf_size(c0, n, node_info)

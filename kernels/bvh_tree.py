@@ -242,16 +242,17 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
 def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):
     """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots; one read-back."""
     m = n - 1
-    counters = scratch("hploc_counters", 4, wp.int32, device, zero=True)
+    counters = scratch("hploc_counters", 4, wp.int32, device)
+    other = scratch("hploc_other", m, wp.int32, device)
+    roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
+    launch(bvh_hploc.hploc_init, max(m, n_seg, 4), [n, n_seg, other, counters, roots_raw], device)
     node_box = scratch("hploc_box", 2 * m, wp.vec3, device)
     node_info = scratch("hploc_info", m, wp.vec4i, device)
-    roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
-    roots_raw.fill_(-1)
-    work = [scratch("hploc_other", m, wp.int32, device, zero=True), scratch("hploc_clist", 2 * n, wp.vec4, device),
-            scratch("hploc_clist_n", n, wp.int32, device), counters, node_box, node_info, roots_raw]
+    work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
+            counters, node_box, node_info, roots_raw]
     kernel = bvh_hploc.hploc_build_registers if HPLOC_KERNEL == "registers" else bvh_hploc.hploc_build
     launch(kernel, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
-    nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
+    nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # hploc_layout writes every record (unused ones zero)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
     launch(bvh_hploc.hploc_layout, m + n_seg,
