@@ -32,14 +32,19 @@ from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int,
 
 wp.set_module_options({"enable_backward": False})
 
-# LUXWARP_BVH_MAXREG=N caps the build kernel's registers on CUDA (occupancy experiments, benchmarks/bvh.py)
-BUILD_OPTIONS = {"cuda_max_registers": int(os.environ["LUXWARP_BVH_MAXREG"])} if os.environ.get("LUXWARP_BVH_MAXREG") else {}
+# LUXWARP_BVH_MAXREG=N caps the climb kernels' registers on CUDA (experiments). The register-buffer climb is
+# capped at 128 by default: it needs 203, which leaves one block of 256 threads per SM; on an H100
+# (session 6, keep 3,2) the cap took its time at 1M / 5.8M triangles from 1.63 / 8.99 to 1.13 / 6.13 ms
+# (some spills, twice the occupancy) and left 10k (the serial tail: 0.090 -> 0.094 ms) as it was.
+_MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
+BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG)} if _MAXREG else {}
+REGISTER_BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
-# LUXWARP_BVH_KEEP="max,min" for experiments. On an H100 (session 5, the one-thread-per-merge kernel before
-# this one) 8,4 built 10k / 1M triangles in 2.9 / 70 ms, 4,2 in 1.7 / 18 ms, with the same SAH (3.8-3.9 /
-# 4.4); 2,1 was faster still but SAH 9-11. On the CPU 8,4 and 4,2 gave SAH 4.10 / 4.13 (100k).
-_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "4,2").split(",")]
+# LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
+# 1M triangles, SAH): 4,2 0.132 / 2.54, 3.87 / 4.44; 3,2 0.090 / 1.63, 3.88 / 4.45; 3,1 0.090 / 1.57 but
+# SAH 8.2 / 9.7. Session 5's one-thread-per-merge kernel: 8,4 2.9 / 70 ms, 4,2 1.7 / 18 ms (whole build).
+_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "3,2").split(",")]
 if not 1 <= _KEEP[1] <= _KEEP[0] <= 16:
     raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 16")
 MAX_KEEP = wp.constant(_KEEP[0])
@@ -368,7 +373,7 @@ def put_f(v: vec_lf, j: int, x: float) -> vec_lf:
     return r
 
 
-@wp.kernel(**BUILD_OPTIONS)
+@wp.kernel(**REGISTER_BUILD_OPTIONS)
 def hploc_build_registers(
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),

@@ -130,10 +130,10 @@ def _morton_bits(n_seg, n):
     return bits, seg_bits
 
 
-# above this many primitives CUDA builds with PLOC: one-thread-per-merge hploc has a long serial tail at the
-# top of the tree. H100, benchmarks/bvh.py (session 5), build ms hploc / ploc: 10k 2.9 / 4.2, 100k 9.2 / 4.8,
-# 1M 70 / 6.6, 5.8M 395 / 12.3, 20M 1354 / 29.6, same SAH (4.8 / 4.7 at 20M). The CPU keeps hploc.
-CUDA_PLOC_ABOVE = 32768
+# above this many primitives CUDA builds with PLOC, below with hploc (its climb's cost grows a little faster
+# than PLOC's rounds). H100, session 6, whole build ms hploc (keep 3,2, 128 registers) / ploc: 100k 0.65 / 4.3,
+# 5.8M 11.0 / 11.3 (session 5), 20M 36.4 / 29.1, same SAH (4.79 / 4.74 at 20M). The CPU always uses hploc.
+CUDA_PLOC_ABOVE = 8_000_000
 
 
 def default_method(n, device) -> str:
