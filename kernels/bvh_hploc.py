@@ -16,8 +16,9 @@ node: collapse is monotone, so a node with an inner child stays inner and its co
 
 hploc_layout: one thread per created node writes the traversal record of each node that stays inner
 (child boxes and references, bvh_common.py layout); a child that is a primitive or a collapsed
-subtree becomes a leaf there, and its primitives get consecutive slots of the output order (one
-atomic per record). Node ids: 0..n-1 are the sorted primitives, n + k the k-th inner node created;
+subtree becomes a leaf there, and its primitives get consecutive slots of the output order (from a
+scan of the slots each record needs in large builds, else one atomic per record: a single counter
+that half a million records contend for costs more than the scan). Node ids: 0..n-1 are the sorted primitives, n + k the k-th inner node created;
 record k belongs to inner node n + k (collapsed nodes leave their records unused). Node ids and slot
 positions depend on thread timing, the tree does not.
 """
@@ -562,6 +563,39 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
         counters[t] = 0
 
 
+@wp.func
+def layout_need(t: int, n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: wp.array(dtype=wp.int32),
+                counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
+    """Output slots that hploc_layout's thread t fills: the leaf children of record t (a created inner
+    node), or the root of segment t - (n - 1) if it is a leaf."""
+    if t >= n - 1:
+        c = roots_raw[t - (n - 1)]
+        if c < 0:
+            return 0
+        return leaf_size(c, n, node_info)
+    if t >= counters[0] or node_info[t][3] == 1:
+        return 0
+    info = node_info[t]
+    return leaf_size(info[0], n, node_info) + leaf_size(info[1], n, node_info)
+
+
+@wp.kernel
+def hploc_layout_needs(n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: wp.array(dtype=wp.int32),
+                       counters: wp.array(dtype=wp.int32), need: wp.array(dtype=wp.int32)):  # fmt: skip
+    t = wp.tid()
+    need[t] = layout_need(t, n, node_info, roots_raw, counters)
+
+
+@wp.func
+def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.int32),
+                counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
+    """First slot of thread t's leaves: from the scan of hploc_layout_needs (large builds: no contended
+    counter), else one atomic on the slot counter."""
+    if use_offsets == 1:
+        return offsets[t]
+    return wp.atomic_add(counters, 1, size)
+
+
 @wp.kernel
 def hploc_layout(
     n: int,
@@ -572,6 +606,8 @@ def hploc_layout(
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
     counters: wp.array(dtype=wp.int32),
+    use_offsets: int,  # 1: slots from offsets (exclusive scan of hploc_layout_needs), 0: from counters[1]
+    offsets: wp.array(dtype=wp.int32),
     nodes: wp.array(dtype=wp.vec4),  # the traversal records, 4 per inner node
     order_out: wp.array(dtype=wp.int32),
     roots: wp.array(dtype=wp.int32),  # per segment: encoded root reference, -1 if empty
@@ -586,7 +622,7 @@ def hploc_layout(
             size = leaf_size(c, n, node_info)
             ref = c - n
             if size > 0:
-                slot = wp.atomic_add(counters, 1, size)
+                slot = layout_slot(t, size, use_offsets, offsets, counters)
                 leaf_slots(c, n, slot, order, node_info, order_out)
                 ref = encode_ref(slot, size)
         roots[t - (n - 1)] = ref
@@ -602,7 +638,7 @@ def hploc_layout(
     s1 = leaf_size(c1, n, node_info)
     slot = int(0)
     if s0 + s1 > 0:
-        slot = wp.atomic_add(counters, 1, s0 + s1)
+        slot = layout_slot(t, s0 + s1, use_offsets, offsets, counters)
     e0 = c0 - n
     if s0 > 0:
         leaf_slots(c0, n, slot, order, node_info, order_out)

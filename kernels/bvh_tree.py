@@ -19,6 +19,10 @@ PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised
 EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primitive
 MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
 SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
+# above this many primitives hploc's layout takes each record's first slot from a scan of the slots the
+# records need, not from one atomic counter (contended: on an H100 the layout pass took 0.32 / 1.9 / 6.7 ms at
+# 1M / 5.8M / 20M triangles with the counter, session 6)
+SCAN_LAYOUT_ABOVE = 65536
 HPLOC_KERNEL = os.environ.get("LUXWARP_HPLOC_KERNEL", "registers")  # or "local": the merge buffer in local memory
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
@@ -255,8 +259,15 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # hploc_layout writes every record (unused ones zero)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
-    launch(bvh_hploc.hploc_layout, m + n_seg,
-           [n, order, lower, upper, node_box, node_info, roots_raw, counters, nodes, order_out, roots], device)  # fmt: skip
+    use_offsets = int(n > SCAN_LAYOUT_ABOVE)
+    offsets = counters  # (unread)
+    if use_offsets:
+        need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
+        offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
+        launch(bvh_hploc.hploc_layout_needs, m + n_seg, [n, node_info, roots_raw, counters, need], device)
+        wp.utils.array_scan(need, offsets, inclusive=False)
+    launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, lower, upper, node_box, node_info, roots_raw, counters,
+                                               use_offsets, offsets, nodes, order_out, roots], device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     if phases:
         phases.mark("hploc")

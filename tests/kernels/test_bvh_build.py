@@ -329,3 +329,25 @@ def test_hploc_climb_kernels_build_the_same_tree(device, monkeypatch):
         result[kernel] = (leaves, [tree_stats(tree, int(r))["sah"] for r in roots])
     assert result["registers"][0] == result["local"][0]
     np.testing.assert_allclose(result["registers"][1], result["local"][1], rtol=1e-6)
+
+
+def test_hploc_scan_layout(device, monkeypatch):
+    """Large builds take hploc's leaf slots from a scan instead of an atomic counter: forced on for a
+    small multi-mesh build, the tree keeps every invariant and has the same leaves and SAH."""
+    from luxwarp.kernels import bvh_tree
+
+    test_tree_invariants_multi_segment(device, "hploc")  # the atomic path, for reference
+    rng = np.random.default_rng(3)
+    counts = [5, 300, 0, 90]
+    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
+    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
+    hi = lo + rng.uniform(0.01, 0.2, lo.shape).astype(np.float32)
+    stats = []
+    for above in (1 << 30, 0):
+        monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", above)
+        tree = boxes_tree(lo, hi, seg, len(counts), device, "hploc")
+        assert sorted(tree.order.numpy().tolist()) == list(range(len(seg)))  # every slot filled once
+        stats.append([tree_stats(tree, int(r))["sah"] for r in tree.roots.numpy()])
+    np.testing.assert_allclose(stats[0], stats[1], rtol=1e-6)
+    monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", 0)
+    test_tree_invariants_multi_segment(device, "hploc")
