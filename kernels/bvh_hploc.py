@@ -1,15 +1,16 @@
-"""One-launch quality BVH build: agglomerative clustering along the LBVH hierarchy, H-PLOC style
-(Benthin et al. 2024; the cluster rule of AAC, Gu et al. 2013), then a parallel layout pass.
+"""Quality BVH build in a few launches: agglomerative clustering along the LBVH hierarchy, H-PLOC
+style (Benthin et al. 2024; the cluster rule of AAC, Gu et al. 2013), then a parallel layout pass.
 
 hploc_build: one thread per Morton-sorted primitive climbs the implicit LBVH bottom-up as in Apetrei
 2014: at each level the thread whose sibling arrived first (atomic exchange of the range bound) goes
 on. Every LBVH range keeps a short list of clusters (the roots of the subtrees built so far inside
-it), published with each cluster's box, id and leaf size, so that the thread going on loads its
-sibling's list in one batch of independent loads: the climb is a chain of dependent memory accesses
+it), published with each cluster's box, id and leaf size, so that the thread going on loads both
+children's lists in one batch of independent loads: the climb is a chain of dependent memory accesses
 (the top of the tree is a serial tail), and this keeps it to a fence, an atomic and one batch of
-loads a level. Where the two children's lists together hold more than MAX_KEEP clusters, the best
-pairs (smallest union box area) merge until MIN_KEEP are left; at a segment's (mesh's) range they
-merge down to one, its root. So clusters of different meshes never merge.
+loads a level. The merge buffer lives in registers (constant indices only). Where the two lists
+together hold more than MAX_KEEP clusters, the best pairs (smallest union box area) merge until
+MIN_KEEP are left; at a segment's (mesh's) range they merge down to one, its root. So clusters of
+different meshes never merge.
 
 Each merge decides the SAH leaf collapse of its node, over two leaves only (a primitive or a collapsed
 node: collapse is monotone, so a node with an inner child stays inner and its cost never matters).
@@ -18,10 +19,11 @@ hploc_layout: one thread per created node writes the traversal record of each no
 (child boxes and references, bvh_common.py layout); a child that is a primitive or a collapsed
 subtree becomes a leaf there, and its primitives get consecutive slots of the output order (from a
 scan of the slots each record needs in large builds, else one atomic per record: a single counter
-that half a million records contend for costs more than the scan). Node ids: 0..n-1 are the sorted primitives, n + k the k-th inner node created;
-record k belongs to inner node n + k (collapsed nodes leave their records unused). Node ids and slot
-positions depend on thread timing, the tree does not.
+that half a million records contend for costs more than the scan). Node ids: 0..n-1 are the sorted
+primitives, n + k the k-th inner node created; record k belongs to inner node n + k (collapsed nodes
+write zero records). Node ids and slot positions depend on thread timing, the tree does not.
 """
+
 
 import os
 
@@ -33,13 +35,14 @@ from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int,
 
 wp.set_module_options({"enable_backward": False})
 
-# LUXWARP_BVH_MAXREG=N caps the climb kernels' registers on CUDA (experiments). The register-buffer climb is
-# capped at 128 by default: it needs 203, which leaves one block of 256 threads per SM; on an H100
-# (session 6, keep 3,2) the cap took its time at 1M / 5.8M triangles from 1.63 / 8.99 to 1.13 / 6.13 ms
-# (some spills, twice the occupancy) and left 10k (the serial tail: 0.090 -> 0.094 ms) as it was.
+# The climb's registers on CUDA: 128 (LUXWARP_BVH_MAXREG=N for experiments). It needs 203, which leaves one
+# block of 256 threads per SM; on an H100 (session 6, keep 3,2) the cap took its time at 1M / 5.8M triangles
+# from 1.63 / 8.99 to 1.13 / 6.13 ms (some spills, twice the occupancy) and left 10k (the serial tail: 0.090
+# -> 0.094 ms) as it was. Session 6's climb with the buffer in local memory (runtime indices, entries moved
+# on each merge; 95 registers and a 448-byte frame) took 0.241 / 7.39 ms at 10k / 1M, against 0.132 / 2.54
+# for this one (both keep 4,2, uncapped), and was removed.
 _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
-BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG)} if _MAXREG else {}
-REGISTER_BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
+BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
@@ -96,15 +99,6 @@ def split_before(keys: wp.array(dtype=wp.uint64), i: int, j: int) -> int:
     if ti != tj:
         return int(ti < tj)
     return int(i < j)
-
-
-@wp.func
-def pair_area(xa: vec_lf, ya: vec_lf, za: vec_lf, xb: vec_lf, yb: vec_lf, zb: vec_lf, i: int, j: int) -> float:
-    """Half the surface area of the union box of list entries i and j (lower corners xa.., upper xb..)."""
-    ex = wp.max(xb[i], xb[j]) - wp.min(xa[i], xa[j])
-    ey = wp.max(yb[i], yb[j]) - wp.min(ya[i], ya[j])
-    ez = wp.max(zb[i], zb[j]) - wp.min(za[i], za[j])
-    return ex * ey + ey * ez + ez * ex
 
 
 @wp.func_native(
@@ -170,176 +164,6 @@ def cluster_hi(c: int, n: int, order: wp.array(dtype=wp.int32), prim_upper: wp.a
     return node_box[c - 1]  # upper corners at [n - 1 ..): index (c - n) + (n - 1)
 
 
-@wp.kernel(**BUILD_OPTIONS)
-def hploc_build(
-    keys: wp.array(dtype=wp.uint64),
-    order: wp.array(dtype=wp.int32),
-    prim_lower: wp.array(dtype=wp.vec3),
-    prim_upper: wp.array(dtype=wp.vec3),
-    n: int,
-    seg_shift: int,
-    c_trav: float,
-    c_isect: float,
-    max_leaf: int,
-    other: wp.array(dtype=wp.int32),  # n - 1, zeroed: range bound + 1 left by the first child to arrive
-    clist: wp.array(dtype=wp.vec4),  # 2n: a range [L, R] publishes its clusters at 2L ..: (lower, id), (upper, meta)
-    clist_n: wp.array(dtype=wp.int32),  # n: their number, at L
-    counters: wp.array(dtype=wp.int32),  # zeroed: inner nodes created, slots used (hploc_layout), depth
-    node_box: wp.array(dtype=wp.vec3),  # inner node n + k: lower corner at k, upper at n - 1 + k
-    node_info: wp.array(dtype=wp.vec4i),  # n - 1: (child 0, child 1, primitives if collapsed else 0, collapse)
-    roots_raw: wp.array(dtype=wp.int32),  # per segment, -1 beforehand: the root cluster's id
-):
-    i = wp.tid()
-    lo_i = int(i)
-    hi_i = int(i)
-    # the merge buffer: cluster id, meta, box
-    ids = new_list_i()
-    meta = new_list_i()
-    xa = new_list_f()
-    ya = new_list_f()
-    za = new_list_f()
-    xb = new_list_f()
-    yb = new_list_f()
-    zb = new_list_f()
-    p = order[i]
-    lo = prim_lower[p]
-    hi = prim_upper[p]
-    ids[0] = i
-    meta[0] = 1
-    xa[0] = lo[0]
-    ya[0] = lo[1]
-    za[0] = lo[2]
-    xb[0] = hi[0]
-    yb[0] = hi[1]
-    zb[0] = hi[2]
-    k = int(1)
-    while True:
-        root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)  # ranges never straddle meshes
-        target = int(k)
-        if root == 1:
-            target = 1
-        elif k > MAX_KEEP:
-            target = MIN_KEEP
-        if target < k:
-            # ---- a merge event: k - target merges, the best pair (first smallest union area) first ----
-            x = wp.atomic_add(counters, 0, k - target)  # record index of the first new node; node id n + x
-            while k > target:
-                a = int(0)  # also the pair when every area is inf or NaN
-                b = int(1)
-                best = float(wp.inf)
-                for u in range(k - 1):
-                    for v in range(u + 1, k):
-                        d = pair_area(xa, ya, za, xb, yb, zb, u, v)
-                        if d < best:
-                            best = d
-                            a = u
-                            b = v
-                nlo = wp.vec3(wp.min(xa[a], xa[b]), wp.min(ya[a], ya[b]), wp.min(za[a], za[b]))
-                nhi = wp.vec3(wp.max(xb[a], xb[b]), wp.max(yb[a], yb[b]), wp.max(zb[a], zb[b]))
-                ma = meta[a]
-                mb = meta[b]
-                collapse = int(0)
-                c = int(0)
-                if ma < LEAF_META and mb < LEAF_META:  # two leaves: the SAH decides (their costs from box and count)
-                    c = ma + mb
-                    cost_a = c_isect * float(ma) * box_area(wp.vec3(xa[a], ya[a], za[a]), wp.vec3(xb[a], yb[a], zb[a]))
-                    cost_b = c_isect * float(mb) * box_area(wp.vec3(xa[b], ya[b], za[b]), wp.vec3(xb[b], yb[b], zb[b]))
-                    dec = sah_collapse(box_area(nlo, nhi), c, cost_a, cost_b, c_trav, c_isect, max_leaf)
-                    collapse = int(dec[1])
-                new_meta = c
-                if collapse == 0:
-                    c = 0
-                    new_meta = LEAF_META * (1 + (wp.max(ma, mb) >> 4))
-                node_box[x] = nlo
-                node_box[n - 1 + x] = nhi
-                node_info[x] = wp.vec4i(ids[a], ids[b], c, collapse)
-                ids[a] = n + x
-                meta[a] = new_meta
-                xa[a] = nlo[0]
-                ya[a] = nlo[1]
-                za[a] = nlo[2]
-                xb[a] = nhi[0]
-                yb[a] = nhi[1]
-                zb[a] = nhi[2]
-                x += 1
-                last = k - 1
-                if b != last:  # the last entry moves into b's place
-                    ids[b] = ids[last]
-                    meta[b] = meta[last]
-                    xa[b] = xa[last]
-                    ya[b] = ya[last]
-                    za[b] = za[last]
-                    xb[b] = xb[last]
-                    yb[b] = yb[last]
-                    zb[b] = zb[last]
-                k = last
-        if root == 1:
-            roots_raw[segment_of(keys, lo_i, seg_shift)] = ids[0]
-            wp.atomic_max(counters, 2, (meta[0] >> 4) + 1)
-            return
-        # ---- publish this range's clusters and climb (Apetrei: the second child to arrive goes on) ----
-        for j in range(k):
-            clist[2 * (lo_i + j)] = wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j]))
-            clist[2 * (lo_i + j) + 1] = wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j]))
-        clist_n[lo_i] = k
-        parent = int(0)
-        left = int(0)
-        if lo_i == 0:
-            left = 1
-        elif hi_i != n - 1:
-            left = split_before(keys, hi_i, lo_i - 1)
-        if left == 1:
-            parent = hi_i
-        else:
-            parent = lo_i - 1
-        memory_fence()  # our list before the bound the sibling's thread will see
-        prev = int(0)
-        if left == 1:
-            prev = wp.atomic_exch(other, parent, lo_i + 1)
-        else:
-            prev = wp.atomic_exch(other, parent, hi_i + 1)
-        if prev == 0:
-            return
-        memory_fence()
-        # the merged range [lo_i, hi_i]: left list first, then the right one (the same buffer order
-        # whichever thread goes on)
-        start = int(0)
-        base = int(0)
-        if left == 1:
-            start = hi_i + 1
-            hi_i = prev - 1
-            base = k
-        else:
-            lo_i = prev - 1
-            start = lo_i
-        m = load_int_coherent(clist_n, start)
-        if left == 0:  # our entries move up behind the sibling's
-            for jj in range(k):
-                j = k - 1 - jj
-                ids[j + m] = ids[j]
-                meta[j + m] = meta[j]
-                xa[j + m] = xa[j]
-                ya[j + m] = ya[j]
-                za[j + m] = za[j]
-                xb[j + m] = xb[j]
-                yb[j + m] = yb[j]
-                zb[j + m] = zb[j]
-        for j in range(MAX_KEEP):  # unrolled: the loads are independent
-            if j < m:
-                e0 = load_vec4_coherent(clist, 2 * (start + j))
-                e1 = load_vec4_coherent(clist, 2 * (start + j) + 1)
-                q = base + j
-                ids[q] = float_bits_as_int(e0[3])
-                meta[q] = float_bits_as_int(e1[3])
-                xa[q] = e0[0]
-                ya[q] = e0[1]
-                za[q] = e0[2]
-                xb[q] = e1[0]
-                yb[q] = e1[1]
-                zb[q] = e1[2]
-        k += m
-
-
 @wp.func
 def pick_i(v: vec_li, j: int) -> int:
     """v[j] for a runtime j, as a chain of selects over constant indices: the merge buffer stays in
@@ -374,8 +198,8 @@ def put_f(v: vec_lf, j: int, x: float) -> vec_lf:
     return r
 
 
-@wp.kernel(**REGISTER_BUILD_OPTIONS)
-def hploc_build_registers(
+@wp.kernel(**BUILD_OPTIONS)
+def hploc_build(
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
     prim_lower: wp.array(dtype=wp.vec3),
@@ -393,7 +217,7 @@ def hploc_build_registers(
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
 ):
-    """hploc_build with the merge buffer in registers: every buffer index is a constant after unrolling.
+    """The climb, with the merge buffer in registers: every buffer index is a constant after unrolling.
     Slots 0 .. MAX_KEEP - 1 hold the left child's list, MAX_KEEP .. the right one's; a bit mask marks
     the live entries, so a merge writes slot a and clears slot b without moving entries. The thread
     going on reloads both lists (its own too) in one batch of independent loads."""

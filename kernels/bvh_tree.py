@@ -23,7 +23,6 @@ SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (roun
 # records need, not from one atomic counter (contended: on an H100 the layout pass took 0.32 / 1.9 / 6.7 ms at
 # 1M / 5.8M / 20M triangles with the counter, session 6)
 SCAN_LAYOUT_ABOVE = 65536
-HPLOC_KERNEL = os.environ.get("LUXWARP_HPLOC_KERNEL", "registers")  # or "local": the merge buffer in local memory
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
 
@@ -254,8 +253,7 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     node_info = scratch("hploc_info", m, wp.vec4i, device)
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
             counters, node_box, node_info, roots_raw]
-    kernel = bvh_hploc.hploc_build_registers if HPLOC_KERNEL == "registers" else bvh_hploc.hploc_build
-    launch(kernel, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
+    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # hploc_layout writes every record (unused ones zero)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)

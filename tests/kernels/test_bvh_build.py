@@ -303,34 +303,6 @@ def test_one_mesh_accels_keep_their_own_arrays(device):
     np.testing.assert_allclose(trace(near, o, d, device)["t"], [1.0], rtol=1e-6)
 
 
-def test_hploc_climb_kernels_build_the_same_tree(device, monkeypatch):
-    """hploc's two climb kernels (merge buffer in registers or in local memory) merge the same pairs:
-    the same leaves (as sets of primitives) and SAH cost, over several meshes."""
-    from luxwarp.kernels import bvh_tree
-
-    rng = np.random.default_rng(11)
-    counts = [3, 700, 1, 250]
-    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
-    c = rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None] * 0.5
-    e = rng.uniform(0.001, 0.1, (len(seg), 3))
-    lo, hi = (c - e).astype(np.float32), (c + e).astype(np.float32)
-    result = {}
-    for kernel in ("registers", "local"):
-        monkeypatch.setattr(bvh_tree, "HPLOC_KERNEL", kernel)
-        tree = boxes_tree(lo, hi, seg, len(counts), device, "hploc")
-        order, roots = tree.order.numpy(), tree.roots.numpy()
-        leaves = []
-        for r in roots:
-            slots, boxes = collect_leaves(tree, int(r))
-            groups = {}
-            for slot, box in zip(slots, boxes):
-                groups.setdefault(None if box is None else tuple(np.asarray(box).ravel()), []).append(int(order[slot]))
-            leaves.append(sorted(tuple(sorted(g)) for g in groups.values()))
-        result[kernel] = (leaves, [tree_stats(tree, int(r))["sah"] for r in roots])
-    assert result["registers"][0] == result["local"][0]
-    np.testing.assert_allclose(result["registers"][1], result["local"][1], rtol=1e-6)
-
-
 def test_hploc_scan_layout(device, monkeypatch):
     """Large builds take hploc's leaf slots from a scan instead of an atomic counter: forced on for a
     small multi-mesh build, the tree keeps every invariant and has the same leaves and SAH."""
