@@ -26,6 +26,7 @@ write zero records). Node ids and slot positions depend on thread timing, the tr
 
 
 import os
+from typing import Any
 
 import warp as wp
 
@@ -165,7 +166,7 @@ def cluster_hi(c: int, n: int, order: wp.array(dtype=wp.int32), prim_upper: wp.a
 
 
 @wp.func
-def pick_i(v: vec_li, j: int) -> int:
+def pick(v: Any, j: int):
     """v[j] for a runtime j, as a chain of selects over constant indices: the merge buffer stays in
     registers (a runtime index would put it in local memory, which spills to L2 on a full GPU)."""
     r = v[0]
@@ -175,23 +176,8 @@ def pick_i(v: vec_li, j: int) -> int:
 
 
 @wp.func
-def pick_f(v: vec_lf, j: int) -> float:
-    r = v[0]
-    for q in range(1, LIST):
-        r = wp.where(q == j, v[q], r)
-    return r
-
-
-@wp.func
-def put_i(v: vec_li, j: int, x: int) -> vec_li:
-    r = v
-    for q in range(LIST):
-        r[q] = wp.where(q == j, x, r[q])
-    return r
-
-
-@wp.func
-def put_f(v: vec_lf, j: int, x: float) -> vec_lf:
+def put(v: Any, j: int, x: Any):
+    """v with v[j] = x for a runtime j (selects over constant indices, as pick)."""
     r = v
     for q in range(LIST):
         r[q] = wp.where(q == j, x, r[q])
@@ -270,12 +256,12 @@ def hploc_build(
                                     best = d
                                     a = u
                                     b = v
-                la = wp.vec3(pick_f(xa, a), pick_f(ya, a), pick_f(za, a))
-                ha = wp.vec3(pick_f(xb, a), pick_f(yb, a), pick_f(zb, a))
-                lb = wp.vec3(pick_f(xa, b), pick_f(ya, b), pick_f(za, b))
-                hb = wp.vec3(pick_f(xb, b), pick_f(yb, b), pick_f(zb, b))
-                ma = pick_i(meta, a)
-                mb = pick_i(meta, b)
+                la = wp.vec3(pick(xa, a), pick(ya, a), pick(za, a))
+                ha = wp.vec3(pick(xb, a), pick(yb, a), pick(zb, a))
+                lb = wp.vec3(pick(xa, b), pick(ya, b), pick(za, b))
+                hb = wp.vec3(pick(xb, b), pick(yb, b), pick(zb, b))
+                ma = pick(meta, a)
+                mb = pick(meta, b)
                 nlo = wp.min(la, lb)
                 nhi = wp.max(ha, hb)
                 collapse = int(0)
@@ -292,15 +278,15 @@ def hploc_build(
                     new_meta = LEAF_META * (1 + (wp.max(ma, mb) >> 4))
                 node_box[x] = nlo
                 node_box[n - 1 + x] = nhi
-                node_info[x] = wp.vec4i(pick_i(ids, a), pick_i(ids, b), c, collapse)
-                ids = put_i(ids, a, n + x)
-                meta = put_i(meta, a, new_meta)
-                xa = put_f(xa, a, nlo[0])
-                ya = put_f(ya, a, nlo[1])
-                za = put_f(za, a, nlo[2])
-                xb = put_f(xb, a, nhi[0])
-                yb = put_f(yb, a, nhi[1])
-                zb = put_f(zb, a, nhi[2])
+                node_info[x] = wp.vec4i(pick(ids, a), pick(ids, b), c, collapse)
+                ids = put(ids, a, n + x)
+                meta = put(meta, a, new_meta)
+                xa = put(xa, a, nlo[0])
+                ya = put(ya, a, nlo[1])
+                za = put(za, a, nlo[2])
+                xb = put(xb, a, nhi[0])
+                yb = put(yb, a, nhi[1])
+                zb = put(zb, a, nhi[2])
                 mask = mask & ~(1 << b)
                 x += 1
                 k -= 1
@@ -309,8 +295,8 @@ def hploc_build(
             for j in range(LIST - 1, -1, -1):
                 if (mask >> j) & 1 == 1:
                     r = j
-            roots_raw[segment_of(keys, lo_i, seg_shift)] = pick_i(ids, r)
-            wp.atomic_max(counters, 2, (pick_i(meta, r) >> 4) + 1)
+            roots_raw[segment_of(keys, lo_i, seg_shift)] = pick(ids, r)
+            wp.atomic_max(counters, 2, (pick(meta, r) >> 4) + 1)
             return
         # ---- publish the live entries (compacted) and climb ----
         q = int(0)
