@@ -147,7 +147,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
                max_depth=STACK_SIZE + 1, triangles=None):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
     given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids.
-    method "hploc" (bvh_hploc.py, one launch), "ploc" (rounds of launches) or "lbvh" (None: the
+    method "hploc" (bvh_hploc.py: a climb and a layout launch), "ploc" (rounds of launches) or "lbvh" (None: the
     LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""

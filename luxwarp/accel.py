@@ -532,7 +532,7 @@ def _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, me
     from luxwarp.kernels.bvh_traverse import Accel as AccelStruct
 
     template = None
-    if flat and arrays is _flat_tables(device):  # its constant fields are set once, then copied (host time)
+    if flat and arrays is _flat_tables(device) and tlas is _single_leaf_tree(device):  # constant fields: copied
         template = _flat_template(device, tlas, tlas_root, arrays)
     if template is not None:
         s = _clone_struct(template)
