@@ -17,21 +17,6 @@ REDUCE_PER_LANE = wp.constant(REDUCE_CHUNK // 32)
 
 
 @wp.kernel
-def compute_triangle_bounds(
-    points: wp.array(dtype=wp.vec3),
-    indices: wp.array(dtype=wp.int32),
-    lower: wp.array(dtype=wp.vec3),
-    upper: wp.array(dtype=wp.vec3),
-):
-    t = wp.tid()
-    a = points[indices[3 * t + 0]]
-    b = points[indices[3 * t + 1]]
-    c = points[indices[3 * t + 2]]
-    lower[t] = wp.min(wp.min(a, b), c)
-    upper[t] = wp.max(wp.max(a, b), c)
-
-
-@wp.kernel
 def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
                         seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
     """Empty boxes, the start of reduce_segment_bounds' atomics (one launch for the four arrays)."""
@@ -48,30 +33,16 @@ def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtyp
     """
 #if defined(__CUDA_ARCH__)
 for (int o = 16; o > 0; o >>= 1) {
-    x.c[0] = fminf(x.c[0], __shfl_xor_sync(0xffffffffu, x.c[0], o));
-    x.c[1] = fminf(x.c[1], __shfl_xor_sync(0xffffffffu, x.c[1], o));
-    x.c[2] = fminf(x.c[2], __shfl_xor_sync(0xffffffffu, x.c[2], o));
+    for (int k = 0; k < 3; ++k) {
+        float y = __shfl_xor_sync(0xffffffffu, x.c[k], o);
+        x.c[k] = take_max ? fmaxf(x.c[k], y) : fminf(x.c[k], y);
+    }
 }
 #endif
 return x;
 """
 )
-def warp_min3(x: wp.vec3) -> wp.vec3: ...
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
-for (int o = 16; o > 0; o >>= 1) {
-    x.c[0] = fmaxf(x.c[0], __shfl_xor_sync(0xffffffffu, x.c[0], o));
-    x.c[1] = fmaxf(x.c[1], __shfl_xor_sync(0xffffffffu, x.c[1], o));
-    x.c[2] = fmaxf(x.c[2], __shfl_xor_sync(0xffffffffu, x.c[2], o));
-}
-#endif
-return x;
-"""
-)
-def warp_max3(x: wp.vec3) -> wp.vec3: ...
+def warp_extreme3(x: wp.vec3, take_max: int) -> wp.vec3: ...  # per component: min (take_max 0) or max over the warp
 
 
 @wp.func_native(
@@ -144,10 +115,10 @@ def reduce_segment_bounds(
                     wp.atomic_min(seg_blo, s, lo)
                     wp.atomic_max(seg_bhi, s, hi)
         if uniform == 1:
-            clo = warp_min3(clo)
-            chi = warp_max3(chi)
-            blo = warp_min3(blo)
-            bhi = warp_max3(bhi)
+            clo = warp_extreme3(clo, 0)
+            chi = warp_extreme3(chi, 1)
+            blo = warp_extreme3(blo, 0)
+            bhi = warp_extreme3(bhi, 1)
             if warp_leader() == 1:
                 s = seg[first]
                 wp.atomic_min(seg_clo, s, clo)

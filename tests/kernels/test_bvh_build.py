@@ -154,11 +154,15 @@ def test_lbvh_depth_bound_by_construction(device):
 
 
 def test_triangle_bounds_kernel(device):
+    """The triangle box that reduce_segment_bounds writes in its triangle mode (from_triangles = 1)."""
     pts = np.array([[0, 0, 0], [1, 2, 3], [-1, 5, 0.5]], np.float32)
     lo = wp.zeros(1, dtype=wp.vec3, device=device)
     hi = wp.zeros(1, dtype=wp.vec3, device=device)
-    wp.launch(bvh_build.compute_triangle_bounds, 1, inputs=[wp.array(pts, dtype=wp.vec3, device=device),
-              wp.array([0, 1, 2], dtype=wp.int32, device=device)], outputs=[lo, hi], device=device)  # fmt: skip
+    boxes = [wp.zeros(1, dtype=wp.vec3, device=device) for _ in range(4)]
+    wp.launch(bvh_build.init_segment_bounds, 1, inputs=boxes, device=device)
+    wp.launch(bvh_build.reduce_segment_bounds, 32, inputs=[1, wp.array(pts, dtype=wp.vec3, device=device),
+              wp.array([0, 1, 2], dtype=wp.int32, device=device), lo, hi, wp.zeros(1, dtype=wp.int32, device=device),
+              1, *boxes], device=device)  # fmt: skip
     np.testing.assert_allclose(lo.numpy()[0], [-1, 0, 0])
     np.testing.assert_allclose(hi.numpy()[0], [1, 5, 3])
 
