@@ -150,6 +150,26 @@ def leaf_slots(c: int, n: int, first: int, order: wp.array(dtype=wp.int32), node
 
 
 @wp.func
+def cluster_ref(c: int, n: int, size: int, slot: int, order: wp.array(dtype=wp.int32),
+                node_info: wp.array(dtype=wp.vec4i), order_out: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
+    """The encoded reference to cluster c of leaf_size size: an inner node's record, or a leaf whose
+    primitives are written to slots slot, slot + 1, ..."""
+    if size == 0:
+        return c - n
+    leaf_slots(c, n, slot, order, node_info, order_out)
+    return encode_ref(slot, size)
+
+
+@wp.func
+def is_record(t: int, node_info: wp.array(dtype=wp.vec4i), counters: wp.array(dtype=wp.int32)) -> int:
+    """1 if record t belongs to a created node that stays inner (n - segments nodes are created; the
+    nodes inside a collapsed leaf have no record of their own)."""
+    if t >= counters[0] or node_info[t][3] == 1:
+        return 0
+    return 1
+
+
+@wp.func
 def cluster_lo(c: int, n: int, order: wp.array(dtype=wp.int32), prim_lower: wp.array(dtype=wp.vec3),
                node_box: wp.array(dtype=wp.vec3)) -> wp.vec3:
     if c < n:
@@ -333,29 +353,21 @@ def hploc_build(
         # list's count are loaded too, within the array, and masked off)
         m_left = load_int_coherent(clist_n, lo_i)
         m_right = load_int_coherent(clist_n, parent + 1)
-        for j in range(MAX_KEEP):
-            if lo_i + j < n:
-                e0 = load_vec4_coherent(clist, 2 * (lo_i + j))
-                e1 = load_vec4_coherent(clist, 2 * (lo_i + j) + 1)
-                ids[j] = float_bits_as_int(e0[3])
-                meta[j] = float_bits_as_int(e1[3])
-                xa[j] = e0[0]
-                ya[j] = e0[1]
-                za[j] = e0[2]
-                xb[j] = e1[0]
-                yb[j] = e1[1]
-                zb[j] = e1[2]
-            if parent + 1 + j < n:
-                e2 = load_vec4_coherent(clist, 2 * (parent + 1 + j))
-                e3 = load_vec4_coherent(clist, 2 * (parent + 1 + j) + 1)
-                ids[MAX_KEEP + j] = float_bits_as_int(e2[3])
-                meta[MAX_KEEP + j] = float_bits_as_int(e3[3])
-                xa[MAX_KEEP + j] = e2[0]
-                ya[MAX_KEEP + j] = e2[1]
-                za[MAX_KEEP + j] = e2[2]
-                xb[MAX_KEEP + j] = e3[0]
-                yb[MAX_KEEP + j] = e3[1]
-                zb[MAX_KEEP + j] = e3[2]
+        for side in range(2):  # unrolled, as is j: every buffer index q is a constant
+            start = wp.where(side == 0, lo_i, parent + 1)
+            for j in range(MAX_KEEP):
+                if start + j < n:
+                    e0 = load_vec4_coherent(clist, 2 * (start + j))
+                    e1 = load_vec4_coherent(clist, 2 * (start + j) + 1)
+                    q = side * MAX_KEEP + j
+                    ids[q] = float_bits_as_int(e0[3])
+                    meta[q] = float_bits_as_int(e1[3])
+                    xa[q] = e0[0]
+                    ya[q] = e0[1]
+                    za[q] = e0[2]
+                    xb[q] = e1[0]
+                    yb[q] = e1[1]
+                    zb[q] = e1[2]
         mask = ((1 << m_left) - 1) | (((1 << m_right) - 1) << MAX_KEEP)
         k = m_left + m_right
 
@@ -383,7 +395,7 @@ def layout_need(t: int, n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: 
         if c < 0:
             return 0
         return leaf_size(c, n, node_info)
-    if t >= counters[0] or node_info[t][3] == 1:
+    if is_record(t, node_info, counters) == 0:
         return 0
     info = node_info[t]
     return leaf_size(info[0], n, node_info) + leaf_size(info[1], n, node_info)
@@ -430,14 +442,13 @@ def hploc_layout(
         ref = int(-1)
         if c >= 0:
             size = leaf_size(c, n, node_info)
-            ref = c - n
+            slot = int(0)
             if size > 0:
                 slot = layout_slot(t, size, use_offsets, offsets, counters)
-                leaf_slots(c, n, slot, order, node_info, order_out)
-                ref = encode_ref(slot, size)
+            ref = cluster_ref(c, n, size, slot, order, node_info, order_out)
         roots[t - (n - 1)] = ref
         return
-    if t >= counters[0] or node_info[t][3] == 1:  # not created (n - segments nodes are), or inside a leaf
+    if is_record(t, node_info, counters) == 0:
         for r in range(4):
             nodes[4 * t + r] = wp.vec4(0.0)
         return
@@ -449,14 +460,8 @@ def hploc_layout(
     slot = int(0)
     if s0 + s1 > 0:
         slot = layout_slot(t, s0 + s1, use_offsets, offsets, counters)
-    e0 = c0 - n
-    if s0 > 0:
-        leaf_slots(c0, n, slot, order, node_info, order_out)
-        e0 = encode_ref(slot, s0)
-    e1 = c1 - n
-    if s1 > 0:
-        leaf_slots(c1, n, slot + s0, order, node_info, order_out)
-        e1 = encode_ref(slot + s0, s1)
+    e0 = cluster_ref(c0, n, s0, slot, order, node_info, order_out)
+    e1 = cluster_ref(c1, n, s1, slot + s0, order, node_info, order_out)
     lo0 = cluster_lo(c0, n, order, prim_lower, node_box)
     hi0 = cluster_hi(c0, n, order, prim_upper, node_box)
     lo1 = cluster_lo(c1, n, order, prim_lower, node_box)
