@@ -270,6 +270,21 @@ def find_single_leaf_roots(keys: wp.array(dtype=wp.uint64), n: int, seg_shift: i
         seg_root[segment_of(keys, k, seg_shift)] = -(k + 1)
 
 
+@wp.func
+def gather_triangle(k: int, t: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
+                    seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32),
+                    tri_verts: wp.array(dtype=wp.vec4), tri_prim: wp.array(dtype=wp.int32)):  # fmt: skip
+    """Slot k holds triangle t: its vertices as 3 vec4 (16-byte loads, no indirection in traversal) and
+    tri_prim = the triangle's index within its own mesh."""
+    tri_prim[k] = t - seg_first[seg[t]]
+    a = points[indices[3 * t + 0]]
+    b = points[indices[3 * t + 1]]
+    c = points[indices[3 * t + 2]]
+    tri_verts[3 * k + 0] = wp.vec4(a[0], a[1], a[2], 0.0)
+    tri_verts[3 * k + 1] = wp.vec4(b[0], b[1], b[2], 0.0)
+    tri_verts[3 * k + 2] = wp.vec4(c[0], c[1], c[2], 0.0)
+
+
 @wp.kernel
 def gather_triangles(
     order: wp.array(dtype=wp.int32),
@@ -280,17 +295,9 @@ def gather_triangles(
     tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
 ):
-    """Triangle vertices in sorted (leaf) order, 3 vec4 per slot (16-byte loads): no indirection in traversal;
-    tri_prim = the triangle's index within its own mesh."""
+    """Triangle data in slot (leaf) order, for the builders whose layout does not write it."""
     k = wp.tid()
-    t = order[k]
-    tri_prim[k] = t - seg_first[seg[t]]
-    a = points[indices[3 * t + 0]]
-    b = points[indices[3 * t + 1]]
-    c = points[indices[3 * t + 2]]
-    tri_verts[3 * k + 0] = wp.vec4(a[0], a[1], a[2], 0.0)
-    tri_verts[3 * k + 1] = wp.vec4(b[0], b[1], b[2], 0.0)
-    tri_verts[3 * k + 2] = wp.vec4(c[0], c[1], c[2], 0.0)
+    gather_triangle(k, order[k], points, indices, seg, seg_first, tri_verts, tri_prim)
 
 
 @wp.kernel

@@ -15,13 +15,15 @@ different meshes never merge.
 Each merge decides the SAH leaf collapse of its node, over two leaves only (a primitive or a collapsed
 node: collapse is monotone, so a node with an inner child stays inner and its cost never matters).
 
-hploc_layout: one thread per created node writes the traversal record of each node that stays inner
-(child boxes and references, bvh_common.py layout); a child that is a primitive or a collapsed
-subtree becomes a leaf there, and its primitives get consecutive slots of the output order (from a
-scan of the slots each record needs in large builds, else one atomic per record: a single counter
-that half a million records contend for costs more than the scan). Node ids: 0..n-1 are the sorted
-primitives, n + k the k-th inner node created; record k belongs to inner node n + k (collapsed nodes
-write zero records). Node ids and slot positions depend on thread timing, the tree does not.
+hploc_layout: the climb writes each record's child boxes as it merges (it holds them in registers) and
+each node's child leaf sizes; one thread per created node then adds the child references of each node
+that stays inner (bvh_common.py layout): a child that is a primitive or a collapsed subtree becomes a
+leaf there, and its primitives get consecutive slots of the output order (from a scan of the slots each
+record needs in large builds, else one atomic per record: a single counter that half a million records
+contend for costs more than the scan), and, for triangle meshes, their vertex data (no gather pass).
+Node ids: 0..n-1 are the sorted primitives, n + k the k-th inner node created; record k belongs to
+inner node n + k (collapsed nodes write zero records). Node ids and slot positions depend on thread
+timing, the tree does not.
 """
 
 
@@ -30,9 +32,9 @@ from typing import Any
 
 import warp as wp
 
-from luxwarp.kernels.bvh_build import is_segment_range, segment_of
+from luxwarp.kernels.bvh_build import gather_triangle, is_segment_range, segment_of
 from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int, int_bits_as_float, load_int_coherent,
-                                        memory_fence, sah_collapse)
+                                        sah_collapse)
 
 wp.set_module_options({"enable_backward": False})
 
@@ -44,6 +46,42 @@ wp.set_module_options({"enable_backward": False})
 # for this one (both keep 4,2, uncapped), and was removed.
 _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
 BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
+BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "256"))  # threads per block of the climb
+
+# How a climbing thread publishes its list and takes its sibling's (LUXWARP_BVH_FENCE, experiments):
+# "sc": __threadfence() before and after the exchange; "acqrel": fence.acq_rel.gpu before and after;
+# "rel": fence.acq_rel.gpu before only (the loads after depend on the exchanged value); "atom": the
+# exchange itself is atom.acq_rel.gpu, no separate fence.
+_FENCE = os.environ.get("LUXWARP_BVH_FENCE", "sc")
+_FENCE_CODE = {"sc": ("__threadfence();", "__threadfence();"),
+               "acqrel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");',) * 2,
+               "rel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");', ""),
+               "atom": ("", "")}[_FENCE]  # fmt: skip
+_EXCH_CODE = (
+    'int old; asm volatile("atom.acq_rel.gpu.global.exch.b32 %0, [%1], %2;" : "=r"(old) : "l"(a.data + i), "r"(v) : "memory"); return old;'
+    if _FENCE == "atom" else "return atomicExch(a.data + i, v);")
+
+
+@wp.func_native(f"""
+#if defined(__CUDA_ARCH__)
+{_FENCE_CODE[0]}
+{_EXCH_CODE}
+#else
+int old = a.data[i]; a.data[i] = v; return old;
+#endif
+""")
+def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
+    """Release this thread's published list, then atomically exchange a[i] with v (the CPU runs a launch's
+    threads one after the other)."""
+    ...
+
+
+@wp.func_native(f"""
+#if defined(__CUDA_ARCH__)
+{_FENCE_CODE[1]}
+#endif
+""")
+def acquire_fence(): ...
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
@@ -125,12 +163,24 @@ def leaf_size(c: int, n: int, node_info: wp.array(dtype=wp.vec4i)) -> int:
 
 
 @wp.func
+def put_slot(k: int, p: int, order_out: wp.array(dtype=wp.int32), gather: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
+               seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32), tri_verts: wp.array(dtype=wp.vec4),
+               tri_prim: wp.array(dtype=wp.int32)):
+    """Slot k holds primitive p (and, with gather = 1, triangle p's data: bvh_build.gather_triangle)."""
+    order_out[k] = p
+    if gather == 1:
+        gather_triangle(k, p, points, indices, seg, seg_first, tri_verts, tri_prim)
+
+
+@wp.func
 def leaf_slots(c: int, n: int, first: int, order: wp.array(dtype=wp.int32), node_info: wp.array(dtype=wp.vec4i),
-               order_out: wp.array(dtype=wp.int32)):
+               order_out: wp.array(dtype=wp.int32), gather: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
+               seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32), tri_verts: wp.array(dtype=wp.vec4),
+               tri_prim: wp.array(dtype=wp.int32)):  # fmt: skip
     """Write the primitives of leaf cluster c (a primitive, or a collapsed subtree of <= 15) to slots
     first, first+1, ... in depth-first order."""
     if c < n:
-        order_out[first] = order[c]
+        put_slot(first, order[c], order_out, gather, points, indices, seg, seg_first, tri_verts, tri_prim)
         return
     stack = vec_leaf()  # a collapsed subtree has at most MAX_LEAF_SIZE (15) leaves
     stack[0] = c
@@ -140,7 +190,7 @@ def leaf_slots(c: int, n: int, first: int, order: wp.array(dtype=wp.int32), node
         top -= 1
         x = stack[top]
         if x < n:
-            order_out[first + k] = order[x]
+            put_slot(first + k, order[x], order_out, gather, points, indices, seg, seg_first, tri_verts, tri_prim)
             k += 1
         else:
             info = node_info[x - n]
@@ -151,12 +201,14 @@ def leaf_slots(c: int, n: int, first: int, order: wp.array(dtype=wp.int32), node
 
 @wp.func
 def cluster_ref(c: int, n: int, size: int, slot: int, order: wp.array(dtype=wp.int32),
-                node_info: wp.array(dtype=wp.vec4i), order_out: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
+                node_info: wp.array(dtype=wp.vec4i), order_out: wp.array(dtype=wp.int32), gather: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
+               seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32), tri_verts: wp.array(dtype=wp.vec4),
+               tri_prim: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
     """The encoded reference to cluster c of leaf_size size: an inner node's record, or a leaf whose
     primitives are written to slots slot, slot + 1, ..."""
     if size == 0:
         return c - n
-    leaf_slots(c, n, slot, order, node_info, order_out)
+    leaf_slots(c, n, slot, order, node_info, order_out, gather, points, indices, seg, seg_first, tri_verts, tri_prim)
     return encode_ref(slot, size)
 
 
@@ -164,25 +216,9 @@ def cluster_ref(c: int, n: int, size: int, slot: int, order: wp.array(dtype=wp.i
 def is_record(t: int, node_info: wp.array(dtype=wp.vec4i), counters: wp.array(dtype=wp.int32)) -> int:
     """1 if record t belongs to a created node that stays inner (n - segments nodes are created; the
     nodes inside a collapsed leaf have no record of their own)."""
-    if t >= counters[0] or node_info[t][3] == 1:
+    if t >= counters[0] or node_info[t][2] > 0:
         return 0
     return 1
-
-
-@wp.func
-def cluster_lo(c: int, n: int, order: wp.array(dtype=wp.int32), prim_lower: wp.array(dtype=wp.vec3),
-               node_box: wp.array(dtype=wp.vec3)) -> wp.vec3:
-    if c < n:
-        return prim_lower[order[c]]
-    return node_box[c - n]
-
-
-@wp.func
-def cluster_hi(c: int, n: int, order: wp.array(dtype=wp.int32), prim_upper: wp.array(dtype=wp.vec3),
-               node_box: wp.array(dtype=wp.vec3)) -> wp.vec3:
-    if c < n:
-        return prim_upper[order[c]]
-    return node_box[c - 1]  # upper corners at [n - 1 ..): index (c - n) + (n - 1)
 
 
 @wp.func
@@ -219,7 +255,7 @@ def hploc_build(
     clist: wp.array(dtype=wp.vec4),
     clist_n: wp.array(dtype=wp.int32),
     counters: wp.array(dtype=wp.int32),
-    node_box: wp.array(dtype=wp.vec3),
+    nodes: wp.array(dtype=wp.vec4),
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
 ):
@@ -296,9 +332,12 @@ def hploc_build(
                 if collapse == 0:
                     c = 0
                     new_meta = LEAF_META * (1 + (wp.max(ma, mb) >> 4))
-                node_box[x] = nlo
-                node_box[n - 1 + x] = nhi
-                node_info[x] = wp.vec4i(pick(ids, a), pick(ids, b), c, collapse)
+                    # the record's child boxes (bvh_common.py layout); hploc_layout adds the references
+                    nodes[4 * x + 0] = wp.vec4(la[0], la[1], la[2], ha[0])
+                    nodes[4 * x + 1] = wp.vec4(ha[1], ha[2], lb[0], lb[1])
+                    nodes[4 * x + 2] = wp.vec4(lb[2], hb[0], hb[1], hb[2])
+                sizes = wp.where(ma < LEAF_META, ma, 0) | (wp.where(mb < LEAF_META, mb, 0) << 4)
+                node_info[x] = wp.vec4i(pick(ids, a), pick(ids, b), c, sizes)
                 ids = put(ids, a, n + x)
                 meta = put(meta, a, new_meta)
                 xa = put(xa, a, nlo[0])
@@ -336,15 +375,10 @@ def hploc_build(
             parent = hi_i
         else:
             parent = lo_i - 1
-        memory_fence()
-        prev = int(0)
-        if left == 1:
-            prev = wp.atomic_exch(other, parent, lo_i + 1)
-        else:
-            prev = wp.atomic_exch(other, parent, hi_i + 1)
+        prev = publish_exchange(other, parent, wp.where(left == 1, lo_i + 1, hi_i + 1))
         if prev == 0:
             return
-        memory_fence()
+        acquire_fence()
         if left == 1:
             hi_i = prev - 1
         else:
@@ -397,8 +431,8 @@ def layout_need(t: int, n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: 
         return leaf_size(c, n, node_info)
     if is_record(t, node_info, counters) == 0:
         return 0
-    info = node_info[t]
-    return leaf_size(info[0], n, node_info) + leaf_size(info[1], n, node_info)
+    sizes = node_info[t][3]
+    return (sizes & 15) + (sizes >> 4)
 
 
 @wp.kernel
@@ -422,20 +456,25 @@ def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.
 def hploc_layout(
     n: int,
     order: wp.array(dtype=wp.int32),
-    prim_lower: wp.array(dtype=wp.vec3),
-    prim_upper: wp.array(dtype=wp.vec3),
-    node_box: wp.array(dtype=wp.vec3),
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
     counters: wp.array(dtype=wp.int32),
     use_offsets: int,  # 1: slots from offsets (exclusive scan of hploc_layout_needs), 0: from counters[1]
     offsets: wp.array(dtype=wp.int32),
-    nodes: wp.array(dtype=wp.vec4),  # the traversal records, 4 per inner node
+    nodes: wp.array(dtype=wp.vec4),  # the traversal records, 4 per inner node (child boxes from the climb)
     order_out: wp.array(dtype=wp.int32),
     roots: wp.array(dtype=wp.int32),  # per segment: encoded root reference, -1 if empty
+    gather: int,  # 1: also write each slot's triangle data (bvh_build.gather_triangle) from the arrays below
+    points: wp.array(dtype=wp.vec3),
+    indices: wp.array(dtype=wp.int32),
+    seg: wp.array(dtype=wp.int32),
+    seg_first: wp.array(dtype=wp.int32),
+    tri_verts: wp.array(dtype=wp.vec4),
+    tri_prim: wp.array(dtype=wp.int32),
 ):
-    """Threads 0 .. n - 2: the record of inner node n + t (if created and not collapsed) and the slots of
-    its leaf children; threads n - 1 ..: the root of segment t - (n - 1)."""
+    """Threads 0 .. n - 2: the child references of record t (inner node n + t, if created and not
+    collapsed; others are zeroed) and the slots of its leaf children; threads n - 1 ..: the root of
+    segment t - (n - 1)."""
     t = wp.tid()
     if t >= n - 1:
         c = roots_raw[t - (n - 1)]
@@ -445,7 +484,8 @@ def hploc_layout(
             slot = int(0)
             if size > 0:
                 slot = layout_slot(t, size, use_offsets, offsets, counters)
-            ref = cluster_ref(c, n, size, slot, order, node_info, order_out)
+            ref = cluster_ref(c, n, size, slot, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                              tri_verts, tri_prim)
         roots[t - (n - 1)] = ref
         return
     if is_record(t, node_info, counters) == 0:
@@ -453,20 +493,13 @@ def hploc_layout(
             nodes[4 * t + r] = wp.vec4(0.0)
         return
     info = node_info[t]
-    c0 = info[0]
-    c1 = info[1]
-    s0 = leaf_size(c0, n, node_info)
-    s1 = leaf_size(c1, n, node_info)
+    s0 = info[3] & 15
+    s1 = info[3] >> 4
     slot = int(0)
     if s0 + s1 > 0:
         slot = layout_slot(t, s0 + s1, use_offsets, offsets, counters)
-    e0 = cluster_ref(c0, n, s0, slot, order, node_info, order_out)
-    e1 = cluster_ref(c1, n, s1, slot + s0, order, node_info, order_out)
-    lo0 = cluster_lo(c0, n, order, prim_lower, node_box)
-    hi0 = cluster_hi(c0, n, order, prim_upper, node_box)
-    lo1 = cluster_lo(c1, n, order, prim_lower, node_box)
-    hi1 = cluster_hi(c1, n, order, prim_upper, node_box)
-    nodes[4 * t + 0] = wp.vec4(lo0[0], lo0[1], lo0[2], hi0[0])
-    nodes[4 * t + 1] = wp.vec4(hi0[1], hi0[2], lo1[0], lo1[1])
-    nodes[4 * t + 2] = wp.vec4(lo1[2], hi1[0], hi1[1], hi1[2])
+    e0 = cluster_ref(info[0], n, s0, slot, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                     tri_verts, tri_prim)
+    e1 = cluster_ref(info[1], n, s1, slot + s0, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                     tri_verts, tri_prim)
     nodes[4 * t + 3] = wp.vec4(int_bits_as_float(e0), int_bits_as_float(e1), 0.0, 0.0)

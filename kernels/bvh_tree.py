@@ -58,20 +58,20 @@ def constant_zeros(n, device):
 _SCRATCH = {}
 
 
-def launch(kernel, dim, args, device):
+def launch(kernel, dim, args, device, block_dim=256):
     """wp.launch(kernel, dim, inputs=args) through a recorded launch kept per kernel, device and thread:
     a replay repacks only the arguments that changed (arrays by identity, scalars by value), which costs a
     fraction of a fresh launch's argument packing (small builds are launch-overhead bound). The record keeps
     its last arguments alive, so launches over arrays larger than SCRATCH_LIMIT are not recorded."""
     if any(isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT for a in args):
-        wp.launch(kernel, dim, inputs=args, device=device)  # a record would keep these big arrays alive
+        wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)  # a record would keep big arrays alive
         return
     key = (kernel, str(device), threading.get_ident())
     rec = _LAUNCHES.get(key)
     if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
         rec = None  # the module was reloaded (new options, cache cleared): record again
     if rec is None:
-        cmd = wp.launch(kernel, dim, inputs=args, device=device, record_cmd=True)
+        cmd = wp.launch(kernel, dim, inputs=args, device=device, record_cmd=True, block_dim=block_dim)
         _LAUNCHES[key] = rec = [cmd, list(args), dim]
     else:
         cmd, old, old_dim = rec
@@ -98,6 +98,7 @@ class Tree:
     n_prims: int
     n_nodes: int
     depth: int = 1  # levels of inner nodes + 1 (an upper bound); the traversal stack needs depth - 1
+    gathered: bool = False  # the layout wrote the triangle data build_tree's gather asked for
 
 
 class _Phases:
@@ -127,6 +128,12 @@ def _morton_bits(n_seg, n):
     (10 to 21; fewer sorted bits = fewer radix passes), within the 63 bits the segment id leaves."""
     seg_bits = max(0, (n_seg - 1).bit_length())
     want = max(10, min(21, -(-max(int(n), 1).bit_length() // 3) + 4))
+    # the radix sort takes 8 bits a pass: up to 2 bits per axis less where that saves a pass (H100, session
+    # 7: 1M / 5.8M keys of 33 / 36 bits sort in 0.177 / 0.634 ms, of 30 bits in 0.134 / 0.473; SAH of the
+    # benchmark mesh unchanged: 4.454 / 4.653 with 11 / 12 bits, 4.453 / 4.656 with 10)
+    fewer = (8 * ((3 * want + seg_bits - 1) // 8) - seg_bits) // 3
+    if fewer >= max(10, want - 2):
+        want = fewer
     bits = min(want, (63 - seg_bits) // 3)
     if bits < 4:
         raise ValueError(f"build_tree: too many segments ({n_seg}) for the Morton key")
@@ -144,9 +151,10 @@ def default_method(n, device) -> str:
 
 
 def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
-               max_depth=STACK_SIZE + 1, triangles=None):  # fmt: skip
+               max_depth=STACK_SIZE + 1, triangles=None, gather=None):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
-    given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids.
+    given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids. gather = (seg_first,
+    tri_verts, tri_prim) with triangles: also write each slot's triangle (bvh_build.gather_triangle).
     method "hploc" (bvh_hploc.py: a climb and a layout launch), "ploc" (rounds of launches) or "lbvh" (None: the
     LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
@@ -171,7 +179,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     tree = None
     if method in ("hploc", "ploc") and n > 1:
         if method == "hploc":
-            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases)
+            tri_gather = (triangles[0], triangles[1], seg, *gather) if gather is not None else None
+            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather)
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
             tree = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
         if tree is not None and tree.depth > max_depth:
@@ -185,6 +194,9 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
             phases.mark("lbvh")
             phases.report()
     tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
+    if gather is not None and not tree.gathered:
+        launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, *gather], device)
+        tree.gathered = True
     return tree
 
 
@@ -242,19 +254,20 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, slot_order, roots, None, None, n, n - 1, depth)
 
 
-def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None):
-    """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots; one read-back."""
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None, tri_gather=None):
+    """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots (and the triangle data
+    if tri_gather = (points, indices, seg, seg_first, tri_verts, tri_prim)); one read-back."""
     m = n - 1
     counters = scratch("hploc_counters", 4, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
     roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
     launch(bvh_hploc.hploc_init, max(m, n_seg, 4), [n, n_seg, other, counters, roots_raw], device)
-    node_box = scratch("hploc_box", 2 * m, wp.vec3, device)
     node_info = scratch("hploc_info", m, wp.vec4i, device)
+    nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
-            counters, node_box, node_info, roots_raw]
-    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device)
-    nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # hploc_layout writes every record (unused ones zero)
+            counters, nodes, node_info, roots_raw]
+    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device,
+           bvh_hploc.BUILD_BLOCK)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
     use_offsets = int(n > SCAN_LAYOUT_ABOVE)
@@ -264,13 +277,17 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
         offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
         launch(bvh_hploc.hploc_layout_needs, m + n_seg, [n, node_info, roots_raw, counters, need], device)
         wp.utils.array_scan(need, offsets, inclusive=False)
-    launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, lower, upper, node_box, node_info, roots_raw, counters,
-                                               use_offsets, offsets, nodes, order_out, roots], device)  # fmt: skip
+    do_gather = int(tri_gather is not None)
+    if tri_gather is None:  # unread stand-ins of the right types
+        zeros = constant_zeros(1, device)
+        tri_gather = (lower, zeros, zeros, zeros, nodes, zeros)
+    launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, node_info, roots_raw, counters, use_offsets, offsets,
+                                               nodes, order_out, roots, do_gather, *tri_gather], device)  # fmt: skip
     created, _, depth, _ = (int(v) for v in counters.numpy())
     if phases:
         phases.mark("hploc")
         phases.report(f"depth {depth}")
-    return Tree(nodes, order_out, roots, None, None, n, created, depth)
+    return Tree(nodes, order_out, roots, None, None, n, created, depth, gathered=bool(do_gather))
 
 
 def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,

@@ -303,21 +303,18 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather."""
     import warp as wp
 
-    from luxwarp.kernels import bvh_build
-    from luxwarp.kernels.bvh_tree import build_tree, launch, scratch
+    from luxwarp.kernels.bvh_tree import build_tree, scratch
 
     n = indices.shape[0] // 3
     device = points.device
     lower = scratch("tri_lo", n, wp.vec3, device)
     upper = scratch("tri_hi", n, wp.vec3, device)
+    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4, device=device)
+    tri_prim = wp.empty(max(n, 1), dtype=wp.int32, device=device)
     tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
-                      triangles=(points, indices))  # fmt: skip
-    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4)
-    tri_prim = wp.empty(max(n, 1), dtype=wp.int32)
-    if n:
-        launch(bvh_build.gather_triangles, n, [tree.order, points, indices, seg, seg_first, tri_verts, tri_prim], device)
+                      triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim))  # fmt: skip
     return tree, tri_verts, tri_prim
 
 

@@ -327,3 +327,29 @@ def test_hploc_scan_layout(device, monkeypatch):
     np.testing.assert_allclose(stats[0], stats[1], rtol=1e-6)
     monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", 0)
     test_tree_invariants_multi_segment(device, "hploc")
+
+
+@pytest.mark.parametrize("method,scan", [("hploc", False), ("hploc", True), ("ploc", False), ("lbvh", False)])
+def test_slots_hold_their_triangles(device, monkeypatch, method, scan):
+    """Each slot's vertex data and mesh-local triangle index match the primitive the tree put there
+    (hploc's layout writes them itself, the other builders through gather_triangles), over three meshes."""
+    from luxwarp.kernels import bvh_tree
+
+    monkeypatch.setenv("LUXWARP_BVH_METHOD", method)
+    monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", 0 if scan else 1 << 30)
+    rng = np.random.default_rng(11)
+    meshes = []
+    for n_tri, shift in ((40, 0.0), (1, 2.0), (300, -1.0)):
+        pts = (rng.uniform(-1, 1, (n_tri + 2, 3)) + shift).astype(np.float32)
+        meshes.append(MeshInput(pts, rng.integers(0, n_tri + 2, (n_tri, 3)).astype(np.int32)))
+    accel = build_accel(device, meshes)
+    all_pts = np.concatenate([m.positions for m in meshes])
+    offsets = np.cumsum([0] + [len(m.positions) for m in meshes])[:-1]
+    all_idx = np.concatenate([m.indices + o for m, o in zip(meshes, offsets)])
+    first = np.cumsum([0] + [len(m.indices) for m in meshes])[:-1]
+    seg = np.repeat(np.arange(3), [len(m.indices) for m in meshes])
+    order = accel.blas_tree.order.numpy()
+    assert sorted(order.tolist()) == list(range(len(all_idx)))
+    verts = accel.device_struct().tri_verts.numpy().reshape(-1, 3, 4)
+    np.testing.assert_array_equal(verts[:, :, :3], all_pts[all_idx[order]])
+    np.testing.assert_array_equal(accel.device_struct().tri_prim.numpy(), order - first[seg[order]])
