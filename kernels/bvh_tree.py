@@ -99,6 +99,15 @@ class Tree:
     n_nodes: int
     depth: int = 1  # levels of inner nodes + 1 (an upper bound); the traversal stack needs depth - 1
     gathered: bool = False  # the layout wrote the triangle data build_tree's gather asked for
+    pending: wp.array | None = None  # hploc's counters while depth is not read back yet (resolve_depth)
+
+
+def resolve_depth(tree) -> int:
+    """The tree's depth, read back now if build_tree deferred it (one synchronisation)."""
+    if tree.pending is not None:
+        tree.depth = int(tree.pending.numpy()[2])
+        tree.pending = None
+    return tree.depth
 
 
 class _Phases:
@@ -151,10 +160,13 @@ def default_method(n, device) -> str:
 
 
 def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
-               max_depth=STACK_SIZE + 1, triangles=None, gather=None):  # fmt: skip
+               max_depth=STACK_SIZE + 1, triangles=None, gather=None, defer_depth=False):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
     given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids. gather = (seg_first,
     tri_verts, tri_prim) with triangles: also write each slot's triangle (bvh_build.gather_triangle).
+    defer_depth: an hploc tree may come back unchecked, its depth on the device (Tree.pending): the caller
+    queues more work, then checks resolve_depth(tree) <= max_depth itself (and builds again without
+    defer_depth if not) before the next build on this thread (the counters are scratch).
     method "hploc" (bvh_hploc.py: a climb and a layout launch), "ploc" (rounds of launches) or "lbvh" (None: the
     LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
@@ -180,10 +192,11 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if method in ("hploc", "ploc") and n > 1:
         if method == "hploc":
             tri_gather = (triangles[0], triangles[1], seg, *gather) if gather is not None else None
-            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather)
+            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather,
+                               defer_depth)
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
             tree = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
-        if tree is not None and tree.depth > max_depth:
+        if tree is not None and tree.pending is None and tree.depth > max_depth:
             tree = None
     if tree is None:
         tree = _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device)
@@ -254,7 +267,8 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, slot_order, roots, None, None, n, n - 1, depth)
 
 
-def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None, tri_gather=None):
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None, tri_gather=None,
+                defer_depth=False):  # fmt: skip
     """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots (and the triangle data
     if tri_gather = (points, indices, seg, seg_first, tri_verts, tri_prim)); one read-back."""
     m = n - 1
@@ -283,11 +297,13 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
         tri_gather = (lower, zeros, zeros, zeros, nodes, zeros)
     launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, node_info, roots_raw, counters, use_offsets, offsets,
                                                nodes, order_out, roots, do_gather, *tri_gather], device)  # fmt: skip
-    created, _, depth, _ = (int(v) for v in counters.numpy())
+    tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters)
+    if not defer_depth or phases:
+        resolve_depth(tree)
     if phases:
         phases.mark("hploc")
-        phases.report(f"depth {depth}")
-    return Tree(nodes, order_out, roots, None, None, n, created, depth, gathered=bool(do_gather))
+        phases.report(f"depth {tree.depth}")
+    return tree
 
 
 def _record_rounds(clusters, states, nn, merge_flag, keep_flag, keep_scan, round_info, node_arrays, radius, n,

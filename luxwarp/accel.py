@@ -259,7 +259,7 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
     triangle of each mesh). This is what benchmarks/bvh.py times."""
     import warp as wp
 
-    from luxwarp.kernels.bvh_tree import constant_zeros
+    from luxwarp.kernels.bvh_tree import constant_zeros, resolve_depth
 
     with wp.ScopedDevice(device):
         n = indices.shape[0] // 3
@@ -268,9 +268,16 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
         if seg_first is None:
             seg_first = constant_zeros(1, points.device)
         n_inst = len(instances) if instances is not None else n_meshes + (0 if quadrics is None else len(quadrics.kinds))
-        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect,
-                                 max_depth=blas_depth_limit(n_inst))
-        return _finish(device, blas, meshes if meshes is not None else [None] * n_meshes, quadrics, instances)
+        meshes = meshes if meshes is not None else [None] * n_meshes
+        limit = blas_depth_limit(n_inst)
+        # the common scene (one mesh, nothing else) reads the tree depth back last, after the struct is set up
+        defer = instances is None and quadrics is None and n_meshes == 1
+        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, defer)
+        accel = _finish(device, blas, meshes, quadrics, instances)
+        if defer and resolve_depth(blas[0]) > limit:  # too deep for the stack: the builder's fallbacks
+            blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit)
+            accel = _finish(device, blas, meshes, quadrics, instances)
+        return accel
 
 
 def _concatenate(meshes):
@@ -299,8 +306,10 @@ def blas_depth_limit(n_instances):
     return int(STACK_SIZE) + 2 - _balanced_depth(n_instances)
 
 
-def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None, max_depth=None):
-    """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather."""
+def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None, max_depth=None,
+                      defer_depth=False):  # fmt: skip
+    """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather.
+    defer_depth: see bvh_tree.build_tree (the caller checks the depth)."""
     import warp as wp
 
     from luxwarp.kernels.bvh_tree import build_tree, scratch
@@ -314,7 +323,8 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
-                      triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim))  # fmt: skip
+                      triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim),
+                      defer_depth=defer_depth)  # fmt: skip
     return tree, tri_verts, tri_prim
 
 

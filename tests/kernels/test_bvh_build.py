@@ -353,3 +353,31 @@ def test_slots_hold_their_triangles(device, monkeypatch, method, scan):
     verts = accel.device_struct().tri_verts.numpy().reshape(-1, 3, 4)
     np.testing.assert_array_equal(verts[:, :, :3], all_pts[all_idx[order]])
     np.testing.assert_array_equal(accel.device_struct().tri_prim.numpy(), order - first[seg[order]])
+
+
+def test_one_mesh_accel_checks_its_deferred_depth(device, monkeypatch):
+    """One-mesh accels read hploc's tree depth back only after setting up the struct: a tree too deep
+    for the (here lowered) limit is still replaced by a shallower one, and every ray hits as before."""
+    import luxwarp.accel as accel_mod
+
+    rng = np.random.default_rng(3)
+    n = 6000  # the spiral of test_depth_limit_falls_back_to_shallower_trees
+    t = np.sort(rng.uniform(0, 1, n)) ** 6
+    c = np.stack([np.cos(40 * t) * t, np.sin(40 * t) * t, t], 1)
+    pts = (c[:, None, :] + rng.normal(0, 1e-4, (n, 3, 3))).astype(np.float32).reshape(-1, 3)
+    mesh = MeshInput(pts, np.arange(3 * n, dtype=np.int32).reshape(n, 3))
+    free = build_accel(device, [mesh])
+    limit = 15
+    assert free.blas_tree.depth > limit
+    monkeypatch.setattr(accel_mod, "blas_depth_limit", lambda n_instances: limit)
+    accel = build_accel(device, [mesh])
+    root = int(accel.blas_tree.roots.numpy()[0])
+    assert accel.blas_tree.pending is None
+    assert tree_stats(accel.blas_tree, root)["depth"] <= accel.blas_tree.depth <= limit
+    o = (c + np.array([0.0, 0.0, -2.0])).astype(np.float32)  # rays up the z axis through each triangle's centre
+    cen = pts.reshape(n, 3, 3).mean(1)
+    d = (cen - o).astype(np.float32)
+    got, want = trace(accel, o, d, device), trace(free, o, d, device)
+    assert (want["hit"] == 1).mean() > 0.9
+    np.testing.assert_array_equal(got["hit"], want["hit"])
+    np.testing.assert_allclose(got["t"], want["t"], rtol=1e-5)  # (the spiral has near-ties between triangles)
