@@ -100,6 +100,7 @@ vec_leaf = wp.types.vector(length=16, dtype=wp.int32)
 # A cluster's "meta" word: 16 * (inner levels of its subtree) + (its primitives if it is one leaf: a
 # primitive or a collapsed node, else 0). Leaves have meta < LEAF_META = 16 (hence the shifts by 4).
 LEAF_META = wp.constant(16)
+LEAF_PAIRS = wp.constant(int(os.environ.get("LUXWARP_BVH_PAIRS", "1")))  # 0: no leaf-pair shortcut (experiments)
 
 
 # Uninitialised merge buffers: value-constructed vectors are zeroed, 12 x 16 stores per thread, most of
@@ -138,6 +139,16 @@ def split_before(keys: wp.array(dtype=wp.uint64), i: int, j: int) -> int:
     if ti != tj:
         return int(ti < tj)
     return int(i < j)
+
+
+@wp.func
+def leaf_goes_left(keys: wp.array(dtype=wp.uint64), n: int, j: int) -> int:
+    """1 if leaf j is the left child of its LBVH parent (split j), 0 if the right one (of split j - 1)."""
+    if j == 0:
+        return 1
+    if j == n - 1:
+        return 0
+    return split_before(keys, j, j - 1)
 
 
 @wp.func_native(
@@ -287,6 +298,28 @@ def hploc_build(
     zb[0] = hi[2]
     mask = int(1)
     k = int(1)
+    if LEAF_PAIRS == 1 and is_segment_range(keys, n, i, i, seg_shift) == 0:
+        # a node whose children are both leaves: the left leaf's thread takes the right primitive directly (no
+        # publish, fence or exchange), the right leaf's thread stops (the two are in one mesh: the splits
+        # between meshes lie above those inside one)
+        if leaf_goes_left(keys, n, i) == 1:
+            if leaf_goes_left(keys, n, i + 1) == 0:
+                p1 = order[i + 1]
+                lo1 = prim_lower[p1]
+                hi1 = prim_upper[p1]
+                ids[MAX_KEEP] = i + 1
+                meta[MAX_KEEP] = 1
+                xa[MAX_KEEP] = lo1[0]
+                ya[MAX_KEEP] = lo1[1]
+                za[MAX_KEEP] = lo1[2]
+                xb[MAX_KEEP] = hi1[0]
+                yb[MAX_KEEP] = hi1[1]
+                zb[MAX_KEEP] = hi1[2]
+                mask = mask | (1 << MAX_KEEP)
+                k = 2
+                hi_i = i + 1
+        elif leaf_goes_left(keys, n, i - 1) == 1:
+            return
     while True:
         root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
         target = int(k)
