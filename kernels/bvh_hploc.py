@@ -83,6 +83,37 @@ def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
 """)
 def acquire_fence(): ...
 
+
+# LUXWARP_BVH_AGG=1 (experiments): the node-id counter is taken once per warp (the lanes at this point
+# together), not once per thread: half a million threads add to that one address per million triangles
+_AGG = os.environ.get("LUXWARP_BVH_AGG", "0") == "1"
+
+
+@wp.func_native("""
+#if defined(__CUDA_ARCH__)
+""" + ("""
+unsigned mask = __activemask();
+int lane = threadIdx.x & 31;
+unsigned below = (1u << lane) - 1u;
+int prefix = 0, total = 0;
+for (int b = 0; b < 5; ++b) {  // v < 32
+    unsigned bits = __ballot_sync(mask, (v >> b) & 1);
+    prefix += __popc(bits & below) << b;
+    total += __popc(bits) << b;
+}
+int leader = __ffs(mask) - 1;
+int base = 0;
+if (lane == leader) base = atomicAdd(a.data + i, total);
+return __shfl_sync(mask, base, leader) + prefix;
+""" if _AGG else "return atomicAdd(a.data + i, v);") + """
+#else
+int old = a.data[i]; a.data[i] += v; return old;
+#endif
+""")
+def take_ids(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
+    """a[i] += v (0 <= v < 32), returning the old value (the first of this thread's v new ids)."""
+    ...
+
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
 # 1M triangles, SAH): 4,2 0.132 / 2.54, 3.87 / 4.44; 3,2 0.090 / 1.63, 3.88 / 4.45; 3,1 0.090 / 1.57 but
@@ -328,7 +359,7 @@ def hploc_build(
         elif k > MAX_KEEP:
             target = MIN_KEEP
         if target < k:
-            x = wp.atomic_add(counters, 0, k - target)
+            x = take_ids(counters, 0, k - target)
             while k > target:
                 a = int(-1)  # the first live pair stands when every area is inf or NaN
                 b = int(-1)
