@@ -300,6 +300,8 @@ def hploc_build(
     nodes: wp.array(dtype=wp.vec4),
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
+    write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
+    need: wp.array(dtype=wp.int32),
 ):
     """The climb, with the merge buffer in registers: every buffer index is a constant after unrolling.
     Slots 0 .. MAX_KEEP - 1 hold the left child's list, MAX_KEEP .. the right one's; a bit mask marks
@@ -400,8 +402,11 @@ def hploc_build(
                     nodes[4 * x + 0] = wp.vec4(la[0], la[1], la[2], ha[0])
                     nodes[4 * x + 1] = wp.vec4(ha[1], ha[2], lb[0], lb[1])
                     nodes[4 * x + 2] = wp.vec4(lb[2], hb[0], hb[1], hb[2])
-                sizes = wp.where(ma < LEAF_META, ma, 0) | (wp.where(mb < LEAF_META, mb, 0) << 4)
-                node_info[x] = wp.vec4i(pick(ids, a), pick(ids, b), c, sizes)
+                sa = wp.where(ma < LEAF_META, ma, 0)
+                sb = wp.where(mb < LEAF_META, mb, 0)
+                node_info[x] = wp.vec4i(pick(ids, a), pick(ids, b), c, sa | (sb << 4))
+                if write_need == 1:
+                    need[x] = wp.where(collapse == 0, sa + sb, 0)
                 ids = put(ids, a, n + x)
                 meta = put(meta, a, new_meta)
                 xa = put(xa, a, nlo[0])
@@ -418,8 +423,12 @@ def hploc_build(
             for j in range(LIST - 1, -1, -1):
                 if (mask >> j) & 1 == 1:
                     r = j
-            roots_raw[segment_of(keys, lo_i, seg_shift)] = pick(ids, r)
-            wp.atomic_max(counters, 2, (pick(meta, r) >> 4) + 1)
+            s = segment_of(keys, lo_i, seg_shift)
+            roots_raw[s] = pick(ids, r)
+            root_meta = pick(meta, r)
+            if write_need == 1:
+                need[n - 1 + s] = wp.where(root_meta < LEAF_META, root_meta, 0)
+            wp.atomic_max(counters, 2, (root_meta >> 4) + 1)
             return
         # ---- publish the live entries (compacted) and climb ----
         q = int(0)
@@ -472,11 +481,13 @@ def hploc_build(
 
 @wp.kernel
 def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32),
-               roots_raw: wp.array(dtype=wp.int32)):  # fmt: skip
-    """The climb's zeroed state in one launch (instead of three fills)."""
+               roots_raw: wp.array(dtype=wp.int32), write_need: int, need: wp.array(dtype=wp.int32)):  # fmt: skip
+    """The climb's zeroed state in one launch (instead of several fills)."""
     t = wp.tid()
     if t < n - 1:
         other[t] = 0
+    if write_need == 1 and t < n - 1 + n_seg:
+        need[t] = 0  # records never created (several meshes) and empty meshes take no slots
     if t < n_seg:
         roots_raw[t] = -1
     if t < 4:
@@ -484,32 +495,9 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
 
 
 @wp.func
-def layout_need(t: int, n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: wp.array(dtype=wp.int32),
-                counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
-    """Output slots that hploc_layout's thread t fills: the leaf children of record t (a created inner
-    node), or the root of segment t - (n - 1) if it is a leaf."""
-    if t >= n - 1:
-        c = roots_raw[t - (n - 1)]
-        if c < 0:
-            return 0
-        return leaf_size(c, n, node_info)
-    if is_record(t, node_info, counters) == 0:
-        return 0
-    sizes = node_info[t][3]
-    return (sizes & 15) + (sizes >> 4)
-
-
-@wp.kernel
-def hploc_layout_needs(n: int, node_info: wp.array(dtype=wp.vec4i), roots_raw: wp.array(dtype=wp.int32),
-                       counters: wp.array(dtype=wp.int32), need: wp.array(dtype=wp.int32)):  # fmt: skip
-    t = wp.tid()
-    need[t] = layout_need(t, n, node_info, roots_raw, counters)
-
-
-@wp.func
 def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.int32),
                 counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
-    """First slot of thread t's leaves: from the scan of hploc_layout_needs (large builds: no contended
+    """First slot of thread t's leaves: from the scan of the climb's need (large builds: no contended
     counter), else one atomic on the slot counter."""
     if use_offsets == 1:
         return offsets[t]
@@ -523,7 +511,7 @@ def hploc_layout(
     node_info: wp.array(dtype=wp.vec4i),
     roots_raw: wp.array(dtype=wp.int32),
     counters: wp.array(dtype=wp.int32),
-    use_offsets: int,  # 1: slots from offsets (exclusive scan of hploc_layout_needs), 0: from counters[1]
+    use_offsets: int,  # 1: slots from offsets (exclusive scan of the climb's need), 0: from counters[1]
     offsets: wp.array(dtype=wp.int32),
     nodes: wp.array(dtype=wp.vec4),  # the traversal records, 4 per inner node (child boxes from the climb)
     order_out: wp.array(dtype=wp.int32),

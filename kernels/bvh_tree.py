@@ -20,9 +20,10 @@ EMPTY_RAW = 2**31 - 1  # raw segment root before emission: segment has no primit
 MAX_PLOC_ROUNDS = 512  # a safety net only: PLOC needs about 70 rounds for a million triangles
 SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (rounds in between run blind)
 # above this many primitives hploc's layout takes each record's first slot from a scan of the slots the
-# records need, not from one atomic counter (contended: on an H100 the layout pass took 0.32 / 1.9 / 6.7 ms at
-# 1M / 5.8M / 20M triangles with the counter, session 6)
-SCAN_LAYOUT_ABOVE = 65536
+# records need (written by the climb), not from one atomic counter (contended: on an H100 the layout pass
+# took 0.32 / 1.9 / 6.7 ms at 1M / 5.8M / 20M triangles with the counter, session 6; 0.04 at 100k, where
+# the scan's launches and allocations cost more host time than the counter costs)
+SCAN_LAYOUT_ABOVE = 262144
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 
 
@@ -275,21 +276,21 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     counters = scratch("hploc_counters", 4, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
     roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
-    launch(bvh_hploc.hploc_init, max(m, n_seg, 4), [n, n_seg, other, counters, roots_raw], device)
+    use_offsets = int(n > SCAN_LAYOUT_ABOVE)
+    need = offsets = counters  # (unread)
+    if use_offsets:
+        need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
+        offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
+    launch(bvh_hploc.hploc_init, max(m + n_seg, 4), [n, n_seg, other, counters, roots_raw, use_offsets, need], device)
     node_info = scratch("hploc_info", m, wp.vec4i, device)
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
-            counters, nodes, node_info, roots_raw]
+            counters, nodes, node_info, roots_raw, use_offsets, need]
     launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device,
            bvh_hploc.BUILD_BLOCK)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
-    use_offsets = int(n > SCAN_LAYOUT_ABOVE)
-    offsets = counters  # (unread)
     if use_offsets:
-        need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-        offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-        launch(bvh_hploc.hploc_layout_needs, m + n_seg, [n, node_info, roots_raw, counters, need], device)
         wp.utils.array_scan(need, offsets, inclusive=False)
     do_gather = int(tri_gather is not None)
     if tri_gather is None:  # unread stand-ins of the right types
