@@ -161,13 +161,16 @@ def default_method(n, device) -> str:
 
 
 def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect=1.0, method=None, radius=4,
-               max_depth=STACK_SIZE + 1, triangles=None, gather=None, defer_depth=False):  # fmt: skip
+               max_depth=STACK_SIZE + 1, triangles=None, gather=None, defer_depth=False,
+               segment_boxes=True):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
     given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids. gather = (seg_first,
-    tri_verts, tri_prim) with triangles: also write each slot's triangle (bvh_build.gather_triangle).
+    tri_verts, tri_prim) with triangles: also write each slot's triangle (bvh_build.gather_triangle); with
+    tri_prim None (one mesh), tree.order is each slot's triangle index.
     defer_depth: an hploc tree may come back unchecked, its depth on the device (Tree.pending): the caller
     queues more work, then checks resolve_depth(tree) <= max_depth itself (and builds again without
     defer_depth if not) before the next build on this thread (the counters are scratch).
+    segment_boxes=False: the tree comes without seg_lower / seg_upper (None; one allocation less each).
     method "hploc" (bvh_hploc.py: a climb and a layout launch), "ploc" (rounds of launches) or "lbvh" (None: the
     LUXWARP_BVH_METHOD environment variable, else default_method); a tree deeper than max_depth (the traversal stack holds depth - 1
     entries) is rebuilt as LBVH, and if that is still too deep, balanced over the Morton order (depth
@@ -177,13 +180,17 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
-    seg_box = [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device),
-               wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
+    seg_box = [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device)]
+    if segment_boxes:
+        seg_box += [wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
+    else:
+        seg_box += [scratch("seg_blo", n_seg, wp.vec3, device), scratch("seg_bhi", n_seg, wp.vec3, device)]
     launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
+        boxes = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)
         return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
-                    seg_box[2], seg_box[3], 0, 0)
+                    *boxes, 0, 0)
     phases = _Phases(device, f"{method} n={n}") if PROFILE else None
     keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles)
     if phases:
@@ -207,9 +214,11 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         if phases:
             phases.mark("lbvh")
             phases.report()
-    tree.seg_lower, tree.seg_upper = seg_box[2], seg_box[3]
+    tree.seg_lower, tree.seg_upper = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)
     if gather is not None and not tree.gathered:
-        launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, *gather], device)
+        tri_prim = tree.order if gather[2] is None else gather[2]  # (in place: the same value)
+        launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, *gather[:2], tri_prim],
+               device)  # fmt: skip
         tree.gathered = True
     return tree
 
@@ -296,6 +305,8 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     if tri_gather is None:  # unread stand-ins of the right types
         zeros = constant_zeros(1, device)
         tri_gather = (lower, zeros, zeros, zeros, nodes, zeros)
+    elif tri_gather[5] is None:  # one mesh: each slot's triangle index is its primitive (written twice)
+        tri_gather = (*tri_gather[:5], order_out)
     launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, node_info, roots_raw, counters, use_offsets, offsets,
                                                nodes, order_out, roots, do_gather, *tri_gather], device)  # fmt: skip
     tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters)

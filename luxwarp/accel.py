@@ -272,10 +272,10 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
         limit = blas_depth_limit(n_inst)
         # the common scene (one mesh, nothing else) reads the tree depth back last, after the struct is set up
         defer = instances is None and quadrics is None and n_meshes == 1
-        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, defer)
+        blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, defer, defer)
         accel = _finish(device, blas, meshes, quadrics, instances)
         if defer and resolve_depth(blas[0]) > limit:  # too deep for the stack: the builder's fallbacks
-            blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit)
+            blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, False, True)
             accel = _finish(device, blas, meshes, quadrics, instances)
         return accel
 
@@ -307,9 +307,10 @@ def blas_depth_limit(n_instances):
 
 
 def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None, max_depth=None,
-                      defer_depth=False):  # fmt: skip
+                      defer_depth=False, one_instance=False):  # fmt: skip
     """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather.
-    defer_depth: see bvh_tree.build_tree (the caller checks the depth)."""
+    defer_depth: see bvh_tree.build_tree (the caller checks the depth); one_instance: the scene is this
+    one mesh, whose box (tree.seg_lower / seg_upper) nothing reads."""
     import warp as wp
 
     from luxwarp.kernels.bvh_tree import build_tree, scratch
@@ -319,13 +320,14 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     lower = scratch("tri_lo", n, wp.vec3, device)
     upper = scratch("tri_hi", n, wp.vec3, device)
     tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4, device=device)
-    tri_prim = wp.empty(max(n, 1), dtype=wp.int32, device=device)
+    one = n_meshes <= 1 and n > 0  # one mesh: a slot's triangle index is its primitive, tree.order
+    tri_prim = None if one else wp.empty(max(n, 1), dtype=wp.int32, device=device)
     tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
                       triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim),
-                      defer_depth=defer_depth)  # fmt: skip
-    return tree, tri_verts, tri_prim
+                      defer_depth=defer_depth, segment_boxes=not one_instance)  # fmt: skip
+    return tree, tri_verts, tree.order if one else tri_prim
 
 
 def _default_instances(meshes, quadrics):
