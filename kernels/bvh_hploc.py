@@ -58,7 +58,7 @@ _FENCE_CODE = {"sc": ("__threadfence();", "__threadfence();"),
                "rel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");', ""),
                "atom": ("", "")}[_FENCE]  # fmt: skip
 _EXCH_CODE = (
-    'int old; asm volatile("atom.acq_rel.gpu.global.exch.b32 %0, [%1], %2;" : "=r"(old) : "l"(a.data + i), "r"(v) : "memory"); return old;'
+    'int old; asm volatile("atom.acq_rel.gpu.exch.b32 %0, [%1], %2;" : "=r"(old) : "l"(a.data + i), "r"(v) : "memory"); return old;'
     if _FENCE == "atom" else "return atomicExch(a.data + i, v);")
 
 
