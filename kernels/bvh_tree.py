@@ -12,7 +12,7 @@ import time
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit
+from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit, bvh_reorder
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
@@ -177,6 +177,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
     method = method or os.environ.get("LUXWARP_BVH_METHOD") or default_method(n, device)  # env: comparisons
+    depth_first = wp.get_device(device).is_cpu  # CPU traversal speed follows memory order (bvh_reorder.py)
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
@@ -199,7 +200,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     tree = None
     if method in ("hploc", "ploc") and n > 1:
         if method == "hploc":
-            tri_gather = (triangles[0], triangles[1], seg, *gather) if gather is not None else None
+            fuse = gather is not None and not depth_first  # (the relabel moves the slots: gathered after it)
+            tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None
             tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather,
                                defer_depth)
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
@@ -215,12 +217,30 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
             phases.mark("lbvh")
             phases.report()
     tree.seg_lower, tree.seg_upper = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)
+    if depth_first:
+        _relabel_depth_first(tree, n_seg, device)
     if gather is not None and not tree.gathered:
         tri_prim = tree.order if gather[2] is None else gather[2]  # (in place: the same value)
         launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, *gather[:2], tri_prim],
                device)  # fmt: skip
         tree.gathered = True
     return tree
+
+
+def _relabel_depth_first(tree, n_seg, device):
+    """Records in depth-first pre-order and slots in the order the walk reaches them (bvh_reorder.py)."""
+    m = tree.nodes.shape[0] // 4
+    new_index = wp.full(m, -1, dtype=wp.int32, device=device)
+    leaf_first = wp.empty(m, dtype=wp.vec2i, device=device)
+    slot_map = wp.empty(tree.n_prims, dtype=wp.int32, device=device)
+    roots = wp.empty(n_seg, dtype=wp.int32, device=device)
+    wp.launch(bvh_reorder.dfs_relabel, 1, inputs=[tree.nodes, tree.roots, n_seg, wp.empty(m + 1, dtype=wp.int32, device=device)],
+              outputs=[new_index, leaf_first, slot_map, roots], device=device)  # fmt: skip
+    nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
+    wp.launch(bvh_reorder.apply_relabel, m, inputs=[tree.nodes, new_index, leaf_first], outputs=[nodes], device=device)
+    order = wp.empty(tree.n_prims, dtype=wp.int32, device=device)
+    wp.launch(bvh_reorder.permute_slots, tree.n_prims, inputs=[tree.order, slot_map], outputs=[order], device=device)
+    tree.nodes, tree.order, tree.roots = nodes, order, roots
 
 
 def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None):

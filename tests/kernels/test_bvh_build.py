@@ -381,3 +381,36 @@ def test_one_mesh_accel_checks_its_deferred_depth(device, monkeypatch):
     assert (want["hit"] == 1).mean() > 0.9
     np.testing.assert_array_equal(got["hit"], want["hit"])
     np.testing.assert_allclose(got["t"], want["t"], rtol=1e-5)  # (the spiral has near-ties between triangles)
+
+
+@pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
+def test_cpu_trees_are_depth_first(method):
+    """CPU builds relabel their records in depth-first pre-order (left child first), and each record's leaf
+    children take the next slots when the walk reaches it (bvh_reorder.py), over every mesh in turn."""
+    rng = np.random.default_rng(8)
+    counts = [200, 0, 1, 57]
+    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
+    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
+    tree = boxes_tree(lo, lo + 0.05, seg, len(counts), "cpu", method)
+    _, child, roots = tree_to_numpy(tree)
+    next_record, next_slot = 0, 0
+    def take_slots(ref):
+        nonlocal next_slot
+        code = -ref - 1
+        assert code >> 4 == next_slot
+        next_slot += code & 15
+
+    for r in roots:
+        if r < -1:
+            take_slots(int(r))
+        stack = [int(r)] if r >= 0 else []
+        while stack:
+            ref = stack.pop()
+            assert ref == next_record
+            next_record += 1
+            for c in (0, 1):
+                if child[ref][c] < 0:
+                    take_slots(int(child[ref][c]))
+            stack += [int(c) for c in child[ref][::-1] if c >= 0]
+    assert next_slot == len(seg)
+    test_tree_invariants_multi_segment("cpu", method)
