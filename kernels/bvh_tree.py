@@ -177,7 +177,9 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
     method = method or os.environ.get("LUXWARP_BVH_METHOD") or default_method(n, device)  # env: comparisons
-    depth_first = wp.get_device(device).is_cpu  # CPU traversal speed follows memory order (bvh_reorder.py)
+    # CPU traversal speed follows memory order (bvh_reorder.py); LUXWARP_BVH_DFS=1 relabels CUDA trees too
+    # (one thread walks the tree: for trace comparisons only)
+    depth_first = wp.get_device(device).is_cpu or os.environ.get("LUXWARP_BVH_DFS") == "1"
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
