@@ -47,6 +47,17 @@ wp.set_module_options({"enable_backward": False})
 _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
 BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
 BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "256"))  # threads per block of the climb
+# LUXWARP_BVH_PERSIST=N (experiments): launch N climb threads per SM on CUDA, each taking leaf after leaf,
+# instead of one thread per leaf (0); hploc_build's stride
+PERSIST_PER_SM = int(os.environ.get("LUXWARP_BVH_PERSIST", "0"))
+
+
+def climb_threads(n, device) -> int:
+    """Threads to launch hploc_build with for n leaves."""
+    d = wp.get_device(device)
+    if PERSIST_PER_SM <= 0 or not d.is_cuda:
+        return n
+    return max(1, min(n, PERSIST_PER_SM * d.sm_count))
 
 # How a climbing thread publishes its list and takes its sibling's (LUXWARP_BVH_FENCE, experiments):
 # "sc": __threadfence() before and after the exchange; "acqrel": fence.acq_rel.gpu before and after;
@@ -294,8 +305,9 @@ def put(v: Any, j: int, x: Any):
     return r
 
 
-@wp.kernel(**BUILD_OPTIONS)
-def hploc_build(
+@wp.func
+def climb(
+    i: int,
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
     prim_lower: wp.array(dtype=wp.vec3),
@@ -319,7 +331,6 @@ def hploc_build(
     Slots 0 .. MAX_KEEP - 1 hold the left child's list, MAX_KEEP .. the right one's; a bit mask marks
     the live entries, so a merge writes slot a and clears slot b without moving entries. The thread
     going on reloads both lists (its own too) in one batch of independent loads."""
-    i = wp.tid()
     lo_i = int(i)
     hi_i = int(i)
     ids = new_list_i()
@@ -490,6 +501,37 @@ def hploc_build(
                     zb[q] = e1[2]
         mask = ((1 << m_left) - 1) | (((1 << m_right) - 1) << MAX_KEEP)
         k = m_left + m_right
+
+
+@wp.kernel(**BUILD_OPTIONS)
+def hploc_build(
+    keys: wp.array(dtype=wp.uint64),
+    order: wp.array(dtype=wp.int32),
+    prim_lower: wp.array(dtype=wp.vec3),
+    prim_upper: wp.array(dtype=wp.vec3),
+    n: int,
+    seg_shift: int,
+    c_trav: float,
+    c_isect: float,
+    max_leaf: int,
+    other: wp.array(dtype=wp.int32),
+    clist: wp.array(dtype=wp.vec4),
+    clist_n: wp.array(dtype=wp.int32),
+    counters: wp.array(dtype=wp.int32),
+    nodes: wp.array(dtype=wp.vec4),
+    node_info: wp.array(dtype=wp.vec4i),
+    roots_raw: wp.array(dtype=wp.int32),
+    write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
+    need: wp.array(dtype=wp.int32),
+    stride: int,  # threads launched: each climbs from leaves i, i + stride, ... (persistent threads)
+):
+    """One climb per leaf (climb); with fewer threads than leaves, each thread takes the next leaf when its
+    climb stops, so that no lane idles while a block's longest climb finishes."""
+    i = wp.tid()
+    while i < n:
+        climb(i, keys, order, prim_lower, prim_upper, n, seg_shift, c_trav, c_isect, max_leaf, other, clist, clist_n,
+              counters, nodes, node_info, roots_raw, write_need, need)
+        i += stride
 
 
 @wp.kernel

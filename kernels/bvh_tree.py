@@ -317,7 +317,8 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
             counters, nodes, node_info, roots_raw, use_offsets, need]
-    launch(bvh_hploc.hploc_build, n, [keys, order, lower, upper, n, seg_shift, *costs, *work], device,
+    threads = bvh_hploc.climb_threads(n, device)
+    launch(bvh_hploc.hploc_build, threads, [keys, order, lower, upper, n, seg_shift, *costs, *work, threads], device,
            bvh_hploc.BUILD_BLOCK)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)

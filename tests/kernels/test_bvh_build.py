@@ -414,3 +414,24 @@ def test_cpu_trees_are_depth_first(method):
             stack += [int(c) for c in child[ref][::-1] if c >= 0]
     assert next_slot == len(seg)
     test_tree_invariants_multi_segment("cpu", method)
+
+
+def test_hploc_with_fewer_climb_threads_than_leaves(device, monkeypatch):
+    """Persistent climb threads (LUXWARP_BVH_PERSIST on CUDA): each takes leaf after leaf; forced to 7
+    threads, the build keeps every invariant and makes a tree of the same SAH cost."""
+    from luxwarp.kernels import bvh_hploc
+
+    rng = np.random.default_rng(9)
+    counts = [300, 1, 0, 77]
+    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
+    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
+    hi = lo + rng.uniform(0.01, 0.2, lo.shape).astype(np.float32)
+    sah = []
+    for threads in (None, 7):
+        if threads:
+            monkeypatch.setattr(bvh_hploc, "climb_threads", lambda n, dev: min(n, threads))
+        tree = boxes_tree(lo, hi, seg, len(counts), device, "hploc")
+        assert sorted(tree.order.numpy().tolist()) == list(range(len(seg)))
+        sah.append([tree_stats(tree, int(r))["sah"] for r in tree.roots.numpy()])
+    np.testing.assert_allclose(sah[0], sah[1], rtol=1e-6)
+    test_tree_invariants_multi_segment(device, "hploc")
