@@ -1,8 +1,8 @@
 """Quality BVH build in a few launches: agglomerative clustering along the LBVH hierarchy, H-PLOC
 style (Benthin et al. 2024; the cluster rule of AAC, Gu et al. 2013), then a parallel layout pass.
 
-hploc_build: one thread per Morton-sorted primitive climbs the implicit LBVH bottom-up as in Apetrei
-2014: at each level the thread whose sibling arrived first (atomic exchange of the range bound) goes
+hploc_build: a climb from each Morton-sorted primitive (one thread each, or persistent threads taking
+leaf after leaf) goes up the implicit LBVH bottom-up as in Apetrei 2014: at each level the thread whose sibling arrived first (atomic exchange of the range bound) goes
 on. Every LBVH range keeps a short list of clusters (the roots of the subtrees built so far inside
 it), published with each cluster's box, id and leaf size, so that the thread going on loads both
 children's lists in one batch of independent loads: the climb is a chain of dependent memory accesses
