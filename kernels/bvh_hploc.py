@@ -2,8 +2,8 @@
 style (Benthin et al. 2024; the cluster rule of AAC, Gu et al. 2013), then a parallel layout pass.
 
 hploc_build: a climb from each Morton-sorted primitive (one thread each, or persistent threads taking
-leaf after leaf) goes up the implicit LBVH bottom-up as in Apetrei 2014: at each level the thread whose sibling arrived first (atomic exchange of the range bound) goes
-on. Every LBVH range keeps a short list of clusters (the roots of the subtrees built so far inside
+leaf after leaf) goes up the implicit LBVH bottom-up as in Apetrei 2014: at each level the thread
+whose sibling arrived first (atomic exchange of the range bound) goes on. Every LBVH range keeps a short list of clusters (the roots of the subtrees built so far inside
 it), published with each cluster's box, id and leaf size, so that the thread going on loads both
 children's lists in one batch of independent loads: the climb is a chain of dependent memory accesses
 (the top of the tree is a serial tail), and this keeps it to a fence, an atomic and one batch of
