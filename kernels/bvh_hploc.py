@@ -2,15 +2,15 @@
 style (Benthin et al. 2024; the cluster rule of AAC, Gu et al. 2013), then a parallel layout pass.
 
 hploc_build: a climb from each Morton-sorted primitive (one thread each, or persistent threads taking
-leaf after leaf) goes up the implicit LBVH bottom-up as in Apetrei 2014: at each level the thread
-whose sibling arrived first (atomic exchange of the range bound) goes on. Every LBVH range keeps a short list of clusters (the roots of the subtrees built so far inside
-it), published with each cluster's box, id and leaf size, so that the thread going on loads both
-children's lists in one batch of independent loads: the climb is a chain of dependent memory accesses
-(the top of the tree is a serial tail), and this keeps it to a fence, an atomic and one batch of
-loads a level. The merge buffer lives in registers (constant indices only). Where the two lists
-together hold more than MAX_KEEP clusters, the best pairs (smallest union box area) merge until
-MIN_KEEP are left; at a segment's (mesh's) range they merge down to one, its root. So clusters of
-different meshes never merge.
+leaf after leaf) goes up the implicit LBVH bottom-up as in Apetrei 2014: at each level the thread whose
+sibling arrived first (atomic exchange of the range bound) goes on. Every LBVH range keeps a short list
+of clusters (the roots of the subtrees built so far inside it), published with each cluster's box, id
+and leaf size, so that the thread going on loads both children's lists in one batch of independent
+loads: the climb is a chain of dependent memory accesses (the top of the tree is a serial tail), and
+this keeps it to a fence, an atomic and one batch of loads a level. The merge buffer lives in registers
+(constant indices only). Where the two lists together hold more than MAX_KEEP clusters, the best pairs
+(smallest union box area) merge until MIN_KEEP are left; at a segment's (mesh's) range they merge down
+to one, its root. So clusters of different meshes never merge.
 
 Each merge decides the SAH leaf collapse of its node, over two leaves only (a primitive or a collapsed
 node: collapse is monotone, so a node with an inner child stays inner and its cost never matters).
