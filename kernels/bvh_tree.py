@@ -25,6 +25,9 @@ SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (roun
 # the scan's launches and allocations cost more host time than the counter costs)
 SCAN_LAYOUT_ABOVE = 262144
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
+# CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
+# LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only)
+CPU_DEPTH_FIRST = True
 
 
 SCRATCH_LIMIT = 1 << 18  # builds up to this many primitives keep their scratch arrays (~100 B each) for the next build
@@ -177,9 +180,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
     method = method or os.environ.get("LUXWARP_BVH_METHOD") or default_method(n, device)  # env: comparisons
-    # CPU traversal speed follows memory order (bvh_reorder.py); LUXWARP_BVH_DFS=1 relabels CUDA trees too
-    # (one thread walks the tree: for trace comparisons only)
-    depth_first = wp.get_device(device).is_cpu or os.environ.get("LUXWARP_BVH_DFS") == "1"
+    depth_first = (CPU_DEPTH_FIRST and wp.get_device(device).is_cpu) or os.environ.get("LUXWARP_BVH_DFS") == "1"
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
@@ -236,7 +237,8 @@ def _relabel_depth_first(tree, n_seg, device):
     leaf_first = wp.empty(m, dtype=wp.vec2i, device=device)
     slot_map = wp.empty(tree.n_prims, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
-    wp.launch(bvh_reorder.dfs_relabel, 1, inputs=[tree.nodes, tree.roots, n_seg, wp.empty(m + 1, dtype=wp.int32, device=device)],
+    stack = wp.empty(m + 1, dtype=wp.int32, device=device)
+    wp.launch(bvh_reorder.dfs_relabel, 1, inputs=[tree.nodes, tree.roots, n_seg, stack],
               outputs=[new_index, leaf_first, slot_map, roots], device=device)  # fmt: skip
     nodes = wp.zeros(4 * m, dtype=wp.vec4, device=device)
     wp.launch(bvh_reorder.apply_relabel, m, inputs=[tree.nodes, new_index, leaf_first], outputs=[nodes], device=device)

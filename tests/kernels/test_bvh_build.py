@@ -329,17 +329,22 @@ def test_hploc_scan_layout(device, monkeypatch):
     test_tree_invariants_multi_segment(device, "hploc")
 
 
-@pytest.mark.parametrize("method,scan", [("hploc", False), ("hploc", True), ("ploc", False), ("lbvh", False)])
-def test_slots_hold_their_triangles(device, monkeypatch, method, scan):
+@pytest.mark.parametrize("method,scan,depth_first", [("hploc", False, False), ("hploc", True, False),
+                                                     ("hploc", False, True), ("ploc", False, True),
+                                                     ("lbvh", False, False)])  # fmt: skip
+@pytest.mark.parametrize("n_meshes", [1, 3])
+def test_slots_hold_their_triangles(device, monkeypatch, method, scan, depth_first, n_meshes):
     """Each slot's vertex data and mesh-local triangle index match the primitive the tree put there
-    (hploc's layout writes them itself, the other builders through gather_triangles), over three meshes."""
+    (hploc's layout writes them itself unless the tree is relabelled depth-first afterwards, as CPU trees
+    are; the other builders gather through gather_triangles), for one mesh and for three."""
     from luxwarp.kernels import bvh_tree
 
     monkeypatch.setenv("LUXWARP_BVH_METHOD", method)
     monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", 0 if scan else 1 << 30)
+    monkeypatch.setattr(bvh_tree, "CPU_DEPTH_FIRST", depth_first)
     rng = np.random.default_rng(11)
     meshes = []
-    for n_tri, shift in ((40, 0.0), (1, 2.0), (300, -1.0)):
+    for n_tri, shift in ((40, 0.0), (1, 2.0), (300, -1.0))[3 - n_meshes:]:
         pts = (rng.uniform(-1, 1, (n_tri + 2, 3)) + shift).astype(np.float32)
         meshes.append(MeshInput(pts, rng.integers(0, n_tri + 2, (n_tri, 3)).astype(np.int32)))
     accel = build_accel(device, meshes)
@@ -347,7 +352,7 @@ def test_slots_hold_their_triangles(device, monkeypatch, method, scan):
     offsets = np.cumsum([0] + [len(m.positions) for m in meshes])[:-1]
     all_idx = np.concatenate([m.indices + o for m, o in zip(meshes, offsets)])
     first = np.cumsum([0] + [len(m.indices) for m in meshes])[:-1]
-    seg = np.repeat(np.arange(3), [len(m.indices) for m in meshes])
+    seg = np.repeat(np.arange(n_meshes), [len(m.indices) for m in meshes])
     order = accel.blas_tree.order.numpy()
     assert sorted(order.tolist()) == list(range(len(all_idx)))
     verts = accel.device_struct().tri_verts.numpy().reshape(-1, 3, 4)
@@ -435,3 +440,13 @@ def test_hploc_with_fewer_climb_threads_than_leaves(device, monkeypatch):
         sah.append([tree_stats(tree, int(r))["sah"] for r in tree.roots.numpy()])
     np.testing.assert_allclose(sah[0], sah[1], rtol=1e-6)
     test_tree_invariants_multi_segment(device, "hploc")
+
+
+@pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
+def test_tree_invariants_in_build_order(device, monkeypatch, method):
+    """The trees as CUDA keeps them (no depth-first relabel): the same invariants."""
+    from luxwarp.kernels import bvh_tree
+
+    monkeypatch.setattr(bvh_tree, "CPU_DEPTH_FIRST", False)
+    test_tree_invariants_multi_segment(device, method)
+    test_hploc_scan_layout(device, monkeypatch)
