@@ -30,6 +30,14 @@ def boxes_tree(lo, hi, seg, n_seg, device, method):
                       wp.array(seg, dtype=wp.int32, device=device), n_seg, device, method=method)  # fmt: skip
 
 
+def mesh_boxes(counts, seed):
+    """(segment ids, lower, upper) of random boxes for meshes of the given sizes, each mesh shifted by 1."""
+    rng = np.random.default_rng(seed)
+    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
+    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
+    return seg, lo, lo + rng.uniform(0.01, 0.2, lo.shape).astype(np.float32)
+
+
 def collect_leaves(tree, root):
     """Slots reached from root, with the boxes of the leaves that hold them."""
     boxes, child, _ = tree_to_numpy(tree)
@@ -313,11 +321,8 @@ def test_hploc_scan_layout(device, monkeypatch):
     from luxwarp.kernels import bvh_tree
 
     test_tree_invariants_multi_segment(device, "hploc")  # the atomic path, for reference
-    rng = np.random.default_rng(3)
     counts = [5, 300, 0, 90]
-    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
-    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
-    hi = lo + rng.uniform(0.01, 0.2, lo.shape).astype(np.float32)
+    seg, lo, hi = mesh_boxes(counts, 3)
     stats = []
     for above in (1 << 30, 0):
         monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", above)
@@ -426,11 +431,8 @@ def test_hploc_with_fewer_climb_threads_than_leaves(device, monkeypatch):
     threads, the build keeps every invariant and makes a tree of the same SAH cost."""
     from luxwarp.kernels import bvh_hploc
 
-    rng = np.random.default_rng(9)
     counts = [300, 1, 0, 77]
-    seg = np.repeat(np.arange(len(counts)), counts).astype(np.int32)
-    lo = (rng.uniform(-1, 1, (len(seg), 3)) + seg[:, None]).astype(np.float32)
-    hi = lo + rng.uniform(0.01, 0.2, lo.shape).astype(np.float32)
+    seg, lo, hi = mesh_boxes(counts, 9)
     sah = []
     for threads in (None, 7):
         if threads:
