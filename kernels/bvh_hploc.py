@@ -61,12 +61,12 @@ def climb_threads(n, device) -> int:
 
 # How a climbing thread publishes its list and takes its sibling's (LUXWARP_BVH_FENCE, experiments):
 # "sc": __threadfence() before and after the exchange; "acqrel": fence.acq_rel.gpu before and after;
-# "rel": fence.acq_rel.gpu before only (the loads after depend on the exchanged value); "atom": the
-# exchange itself is atom.acq_rel.gpu, no separate fence.
+# "atom": the exchange itself is atom.acq_rel.gpu, no separate fence (both need sm_70 or later). Each is
+# a release before the exchange and an acquire after it (without the acquire, nothing orders the
+# sibling's list loads after the exchange: the right list's address is known before it).
 _FENCE = os.environ.get("LUXWARP_BVH_FENCE", "sc")
 _FENCE_CODE = {"sc": ("__threadfence();", "__threadfence();"),
                "acqrel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");',) * 2,
-               "rel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");', ""),
                "atom": ("", "")}[_FENCE]  # fmt: skip
 _EXCH_CODE = (
     'int old; asm volatile("atom.acq_rel.gpu.exch.b32 %0, [%1], %2;" : "=r"(old) : "l"(a.data + i), "r"(v) : "memory"); return old;'
@@ -122,7 +122,8 @@ int old = a.data[i]; a.data[i] += v; return old;
 #endif
 """)
 def take_ids(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
-    """a[i] += v (0 <= v < 32), returning the old value (the first of this thread's v new ids)."""
+    """a[i] += v (0 <= v < 32), returning the old value (the first of this thread's v new ids). With
+    LUXWARP_BVH_AGG=1 the lanes here together must all pass the same (a, i): the leader adds their sum."""
     ...
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;

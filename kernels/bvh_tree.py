@@ -100,7 +100,7 @@ class Tree:
     seg_lower: wp.array | None  # vec3 per segment: box of its primitives
     seg_upper: wp.array | None
     n_prims: int
-    n_nodes: int
+    n_nodes: int  # records allocated (hploc: n - 1, of which the collapsed and never created ones are zero)
     depth: int = 1  # levels of inner nodes + 1 (an upper bound); the traversal stack needs depth - 1
     gathered: bool = False  # the layout wrote the triangle data build_tree's gather asked for
     pending: wp.array | None = None  # hploc's counters while depth is not read back yet (resolve_depth)

@@ -275,7 +275,8 @@ def build_accel_from_device(device, points, indices, seg=None, seg_first=None, n
         blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, defer, defer)
         accel = _finish(device, blas, meshes, quadrics, instances)
         if defer and resolve_depth(blas[0]) > limit:  # too deep for the stack: the builder's fallbacks
-            blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, False, True)
+            blas = build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf, c_isect, limit, False, True,
+                                     method="lbvh")  # (hploc would make the same tree again)
             accel = _finish(device, blas, meshes, quadrics, instances)
         return accel
 
@@ -307,7 +308,7 @@ def blas_depth_limit(n_instances):
 
 
 def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, c_isect=None, max_depth=None,
-                      defer_depth=False, one_instance=False):  # fmt: skip
+                      defer_depth=False, one_instance=False, method=None):  # fmt: skip
     """Device part of the triangle level (timed by benchmarks/bvh.py): boxes, tree, vertex gather.
     defer_depth: see bvh_tree.build_tree (the caller checks the depth); one_instance: the scene is this
     one mesh, whose box (tree.seg_lower / seg_upper) nothing reads."""
@@ -326,7 +327,7 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
                       triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim),
-                      defer_depth=defer_depth, segment_boxes=not one_instance)  # fmt: skip
+                      defer_depth=defer_depth, segment_boxes=not one_instance, method=method)  # fmt: skip
     return tree, tri_verts, tree.order if one else tri_prim
 
 
