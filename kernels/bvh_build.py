@@ -191,17 +191,15 @@ def segment_of(keys: wp.array(dtype=wp.uint64), i: int, seg_shift: int) -> int:
 
 @wp.func
 def is_segment_range(keys: wp.array(dtype=wp.uint64), n: int, lo: int, hi: int, seg_shift: int) -> int:
-    """1 if slots [lo, hi] are exactly one whole segment."""
+    """1 if slots [lo, hi] are exactly one whole segment. No branch between the four loads: hploc's climb
+    issues them as one batch, not a chain."""
     s = segment_of(keys, lo, seg_shift)
-    if segment_of(keys, hi, seg_shift) != s:
-        return 0
-    if lo > 0:
-        if segment_of(keys, lo - 1, seg_shift) == s:
-            return 0
-    if hi < n - 1:
-        if segment_of(keys, hi + 1, seg_shift) == s:
-            return 0
-    return 1
+    before = segment_of(keys, wp.max(lo - 1, 0), seg_shift)
+    after = segment_of(keys, wp.min(hi + 1, n - 1), seg_shift)
+    inside = segment_of(keys, hi, seg_shift) == s
+    starts = lo == 0 or before != s
+    ends = hi == n - 1 or after != s
+    return wp.where(inside and starts and ends, 1, 0)
 
 
 @wp.kernel

@@ -32,7 +32,7 @@ from typing import Any
 
 import warp as wp
 
-from luxwarp.kernels.bvh_build import gather_triangle, segment_of
+from luxwarp.kernels.bvh_build import gather_triangle, is_segment_range, segment_of
 from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int, int_bits_as_float, load_int_coherent,
                                         sah_collapse)
 
@@ -182,18 +182,6 @@ def split_before(keys: wp.array(dtype=wp.uint64), i: int, j: int) -> int:
     if ti != tj:
         return int(ti < tj)
     return int(i < j)
-
-
-@wp.func
-def whole_segment(keys: wp.array(dtype=wp.uint64), n: int, lo: int, hi: int, seg_shift: int) -> int:
-    """bvh_build.is_segment_range without branches between its loads (one batch of four, not a chain)."""
-    s = segment_of(keys, lo, seg_shift)
-    before = segment_of(keys, wp.max(lo - 1, 0), seg_shift)
-    after = segment_of(keys, wp.min(hi + 1, n - 1), seg_shift)
-    inside = segment_of(keys, hi, seg_shift) == s
-    starts = lo == 0 or before != s
-    ends = hi == n - 1 or after != s
-    return wp.where(inside and starts and ends, 1, 0)
 
 
 @wp.func
@@ -355,7 +343,7 @@ def climb(
     zb[0] = hi[2]
     mask = int(1)
     k = int(1)
-    if LEAF_PAIRS == 1 and whole_segment(keys, n, i, i, seg_shift) == 0:
+    if LEAF_PAIRS == 1 and is_segment_range(keys, n, i, i, seg_shift) == 0:
         # a node whose children are both leaves: the left leaf's thread takes the right primitive directly (no
         # publish, fence or exchange), the right leaf's thread stops (the two are in one mesh: the splits
         # between meshes lie above those inside one)
@@ -377,7 +365,7 @@ def climb(
                 hi_i = i + 1
         elif leaf_goes_left(keys, n, i - 1) == 1:
             return
-    root = whole_segment(keys, n, lo_i, hi_i, seg_shift)
+    root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
     while True:
         target = int(k)
         if root == 1:
@@ -482,7 +470,7 @@ def climb(
             lo_i = prev - 1
         # the merged range [lo_i, hi_i] splits after parent: its segment test and both lists, loaded together
         # (entries past a list's count are loaded too, within the array, and masked off)
-        root = whole_segment(keys, n, lo_i, hi_i, seg_shift)
+        root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
         m_left = load_int_coherent(clist_n, lo_i)
         m_right = load_int_coherent(clist_n, parent + 1)
         for side in range(2):  # unrolled, as is j: every buffer index q is a constant
