@@ -20,6 +20,15 @@ def leaf_code(ref: int) -> int:
     return -ref - 1
 
 
+@wp.func
+def take_slots(code: int, slots: int, slot_map: wp.array(dtype=wp.int32)) -> int:
+    """The leaf of code's slots take new slots slots, slots + 1, ...; returns how many."""
+    cnt = code & 15
+    for j in range(cnt):
+        slot_map[slots + j] = (code >> 4) + j
+    return cnt
+
+
 @wp.kernel
 def dfs_relabel(
     nodes: wp.array(dtype=wp.vec4),
@@ -39,10 +48,7 @@ def dfs_relabel(
             new_roots[s] = -1
             continue
         if r < 0:  # the segment is one leaf
-            code = leaf_code(r)
-            cnt = code & 15
-            for j in range(cnt):
-                slot_map[slots + j] = (code >> 4) + j
+            cnt = take_slots(leaf_code(r), slots, slot_map)
             new_roots[s] = encode_ref(slots, cnt)
             slots += cnt
             continue
@@ -61,12 +67,8 @@ def dfs_relabel(
             for c in range(2):
                 ref = wp.where(c == 0, c0, c1)
                 if ref < 0:
-                    code = leaf_code(ref)
-                    cnt = code & 15
-                    for j in range(cnt):
-                        slot_map[slots + j] = (code >> 4) + j
                     first[c] = slots
-                    slots += cnt
+                    slots += take_slots(leaf_code(ref), slots, slot_map)
             leaf_first[x] = first
             if c1 >= 0:  # right pushed first: the left child is walked next
                 stack[top] = c1

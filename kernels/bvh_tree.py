@@ -189,10 +189,10 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         seg_box += [wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
     else:
         seg_box += [scratch("seg_blo", n_seg, wp.vec3, device), scratch("seg_bhi", n_seg, wp.vec3, device)]
+    boxes = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)  # the tree's seg_lower, seg_upper
     launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
-        boxes = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)
         return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
                     *boxes, 0, 0)
     phases = _Phases(device, f"{method} n={n}") if PROFILE else None
@@ -219,7 +219,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         if phases:
             phases.mark("lbvh")
             phases.report()
-    tree.seg_lower, tree.seg_upper = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)
+    tree.seg_lower, tree.seg_upper = boxes
     if depth_first:
         _relabel_depth_first(tree, n_seg, device)
     if gather is not None and not tree.gathered:

@@ -515,25 +515,27 @@ def _flat_template(device, tlas, tlas_root, arrays):
 
     key = str(wp.get_device(device))
     if key not in _FLAT_TEMPLATE:
-        def fill(s):
-            s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
-            s.tlas_root = tlas_root
-            for name, array in arrays.items():
-                setattr(s, name, array)
-            return s
-
-        template = fill(AccelStruct())
+        template = AccelStruct()
+        _set_instance_fields(template, tlas, tlas_root, arrays)
         probe, direct = _clone_struct(template), AccelStruct()
         for s in (probe, direct):  # any arrays of the right types stand in for a build's
             s.blas_nodes = s.tri_verts = tlas.nodes
             s.blas_root = s.tri_prim = s.overflow = tlas.order
-        fill(direct)
+        _set_instance_fields(direct, tlas, tlas_root, arrays)
         same = bytes(probe._ctype) == bytes(direct._ctype) and probe.__dict__.keys() == direct.__dict__.keys()
         _FLAT_TEMPLATE[key] = template if same else None
     return _FLAT_TEMPLATE[key]
 
 
 _FLAT_TEMPLATE = {}
+
+
+def _set_instance_fields(s, tlas, tlas_root, arrays):
+    """The Accel struct's instance level: its tree and the instance tables."""
+    s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
+    s.tlas_root = tlas_root
+    for name, array in arrays.items():
+        setattr(s, name, array)
 
 
 def _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, meshes, instances, flat):
@@ -548,10 +550,7 @@ def _accel_struct(device, tree, tri_verts, tri_prim, tlas, tlas_root, arrays, me
         s = _clone_struct(template)
     else:
         s = AccelStruct()
-        s.tlas_nodes, s.tlas_order = tlas.nodes, tlas.order
-        s.tlas_root = tlas_root
-        for name, array in arrays.items():
-            setattr(s, name, array)
+        _set_instance_fields(s, tlas, tlas_root, arrays)
     s.blas_nodes, s.blas_root = tree.nodes, tree.roots
     s.tri_verts, s.tri_prim = tri_verts, tri_prim
     s.overflow = wp.zeros(1, dtype=wp.int32, device=device)
