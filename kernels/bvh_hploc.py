@@ -47,8 +47,8 @@ wp.set_module_options({"enable_backward": False})
 _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
 BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
 BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "256"))  # threads per block of the climb
-# LUXWARP_BVH_PERSIST=N (experiments): launch N climb threads per SM on CUDA, each taking leaf after leaf,
-# instead of one thread per leaf (0); hploc_build's stride
+# LUXWARP_BVH_PERSIST=N (experiments): launch N climb threads per SM on CUDA, each taking leaf after leaf
+# (its next as soon as a climb stops), instead of one thread per leaf (0); hploc_build's stride
 PERSIST_PER_SM = int(os.environ.get("LUXWARP_BVH_PERSIST", "0"))
 
 
@@ -296,7 +296,8 @@ def put(v: Any, j: int, x: Any):
 
 @wp.func
 def climb(
-    i: int,
+    first: int,
+    stride: int,
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
     prim_lower: wp.array(dtype=wp.vec3),
@@ -316,10 +317,14 @@ def climb(
     write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
     need: wp.array(dtype=wp.int32),
 ):
-    """The climb, with the merge buffer in registers: every buffer index is a constant after unrolling.
-    Slots 0 .. MAX_KEEP - 1 hold the left child's list, MAX_KEEP .. the right one's; a bit mask marks
-    the live entries, so a merge writes slot a and clears slot b without moving entries. The thread
-    going on reloads both lists (its own too) in one batch of independent loads."""
+    """The climbs from leaves first, first + stride, ... (one per thread when stride >= n), with the merge
+    buffer in registers: every buffer index is a constant after unrolling. Slots 0 .. MAX_KEEP - 1 hold the
+    left child's list, MAX_KEEP .. the right one's; a bit mask marks the live entries, so a merge writes
+    slot a and clears slot b without moving entries. The thread going on reloads both lists (its own too)
+    in one batch of independent loads. One loop iteration is one level: a lane whose climb stops starts
+    its next leaf in the next iteration, so a warp's lanes stay busy instead of idling until its longest
+    climb ends (the climb is a chain of latencies: idle lanes are lost throughput)."""
+    i = int(first)
     lo_i = int(i)
     hi_i = int(i)
     ids = new_list_i()
@@ -330,43 +335,55 @@ def climb(
     xb = new_list_f()
     yb = new_list_f()
     zb = new_list_f()
-    p = order[i]
-    lo = prim_lower[p]
-    hi = prim_upper[p]
-    ids[0] = i
-    meta[0] = 1
-    xa[0] = lo[0]
-    ya[0] = lo[1]
-    za[0] = lo[2]
-    xb[0] = hi[0]
-    yb[0] = hi[1]
-    zb[0] = hi[2]
-    mask = int(1)
-    k = int(1)
-    if LEAF_PAIRS == 1 and is_segment_range(keys, n, i, i, seg_shift) == 0:
-        # a node whose children are both leaves: the left leaf's thread takes the right primitive directly (no
-        # publish, fence or exchange), the right leaf's thread stops (the two are in one mesh: the splits
-        # between meshes lie above those inside one)
-        if leaf_goes_left(keys, n, i) == 1:
-            if leaf_goes_left(keys, n, i + 1) == 0:
-                p1 = order[i + 1]
-                lo1 = prim_lower[p1]
-                hi1 = prim_upper[p1]
-                ids[MAX_KEEP] = i + 1
-                meta[MAX_KEEP] = 1
-                xa[MAX_KEEP] = lo1[0]
-                ya[MAX_KEEP] = lo1[1]
-                za[MAX_KEEP] = lo1[2]
-                xb[MAX_KEEP] = hi1[0]
-                yb[MAX_KEEP] = hi1[1]
-                zb[MAX_KEEP] = hi1[2]
-                mask = mask | (1 << MAX_KEEP)
-                k = 2
-                hi_i = i + 1
-        elif leaf_goes_left(keys, n, i - 1) == 1:
-            return
-    root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
+    mask = int(0)
+    k = int(0)
+    root = int(0)
+    start = int(1)
     while True:
+        if start == 1:
+            if i >= n:
+                return
+            start = 0
+            lo_i = i
+            hi_i = i
+            p = order[i]
+            lo = prim_lower[p]
+            hi = prim_upper[p]
+            ids[0] = i
+            meta[0] = 1
+            xa[0] = lo[0]
+            ya[0] = lo[1]
+            za[0] = lo[2]
+            xb[0] = hi[0]
+            yb[0] = hi[1]
+            zb[0] = hi[2]
+            mask = 1
+            k = 1
+            if LEAF_PAIRS == 1 and is_segment_range(keys, n, i, i, seg_shift) == 0:
+                # a node whose children are both leaves: the left leaf's thread takes the right primitive
+                # directly (no publish, fence or exchange), the right leaf's thread stops (the two are in one
+                # mesh: the splits between meshes lie above those inside one)
+                if leaf_goes_left(keys, n, i) == 1:
+                    if leaf_goes_left(keys, n, i + 1) == 0:
+                        p1 = order[i + 1]
+                        lo1 = prim_lower[p1]
+                        hi1 = prim_upper[p1]
+                        ids[MAX_KEEP] = i + 1
+                        meta[MAX_KEEP] = 1
+                        xa[MAX_KEEP] = lo1[0]
+                        ya[MAX_KEEP] = lo1[1]
+                        za[MAX_KEEP] = lo1[2]
+                        xb[MAX_KEEP] = hi1[0]
+                        yb[MAX_KEEP] = hi1[1]
+                        zb[MAX_KEEP] = hi1[2]
+                        mask = mask | (1 << MAX_KEEP)
+                        k = 2
+                        hi_i = i + 1
+                elif leaf_goes_left(keys, n, i - 1) == 1:
+                    i += stride
+                    start = 1
+                    continue
+            root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
         target = int(k)
         if root == 1:
             target = 1
@@ -441,7 +458,9 @@ def climb(
             if write_need == 1:
                 need[n - 1 + s] = wp.where(root_meta < LEAF_META, root_meta, 0)
             wp.atomic_max(counters, 2, (root_meta >> 4) + 1)
-            return
+            i += stride
+            start = 1
+            continue
         # ---- publish the live entries (compacted) and climb ----
         q = int(0)
         for j in range(LIST):
@@ -461,8 +480,10 @@ def climb(
         else:
             parent = lo_i - 1
         prev = publish_exchange(other, parent, wp.where(left == 1, lo_i + 1, hi_i + 1))
-        if prev == 0:
-            return
+        if prev == 0:  # the sibling's climb is not done: it goes on from here
+            i += stride
+            start = 1
+            continue
         acquire_fence()
         if left == 1:
             hi_i = prev - 1
@@ -474,11 +495,11 @@ def climb(
         m_left = load_int_coherent(clist_n, lo_i)
         m_right = load_int_coherent(clist_n, parent + 1)
         for side in range(2):  # unrolled, as is j: every buffer index q is a constant
-            start = wp.where(side == 0, lo_i, parent + 1)
+            base = wp.where(side == 0, lo_i, parent + 1)
             for j in range(MAX_KEEP):
-                if start + j < n:
-                    e0 = load_vec4_coherent(clist, 2 * (start + j))
-                    e1 = load_vec4_coherent(clist, 2 * (start + j) + 1)
+                if base + j < n:
+                    e0 = load_vec4_coherent(clist, 2 * (base + j))
+                    e1 = load_vec4_coherent(clist, 2 * (base + j) + 1)
                     q = side * MAX_KEEP + j
                     ids[q] = float_bits_as_int(e0[3])
                     meta[q] = float_bits_as_int(e1[3])
@@ -514,13 +535,10 @@ def hploc_build(
     need: wp.array(dtype=wp.int32),
     stride: int,  # threads launched: each climbs from leaves i, i + stride, ... (persistent threads)
 ):
-    """One climb per leaf (climb); with fewer threads than leaves, each thread takes the next leaf when its
-    climb stops, so that no lane idles while a block's longest climb finishes."""
-    i = wp.tid()
-    while i < n:
-        climb(i, keys, order, prim_lower, prim_upper, n, seg_shift, c_trav, c_isect, max_leaf, other, clist, clist_n,
-              counters, nodes, node_info, roots_raw, write_need, need)
-        i += stride
+    """One climb per leaf (climb); with fewer threads than leaves, each thread takes its next leaf as soon as
+    a climb stops."""
+    climb(wp.tid(), stride, keys, order, prim_lower, prim_upper, n, seg_shift, c_trav, c_isect, max_leaf, other, clist,
+          clist_n, counters, nodes, node_info, roots_raw, write_need, need)
 
 
 @wp.kernel
