@@ -294,10 +294,8 @@ def put(v: Any, j: int, x: Any):
     return r
 
 
-@wp.func
-def climb(
-    first: int,
-    stride: int,
+@wp.kernel(**BUILD_OPTIONS)
+def hploc_build(
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
     prim_lower: wp.array(dtype=wp.vec3),
@@ -316,17 +314,18 @@ def climb(
     roots_raw: wp.array(dtype=wp.int32),
     write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
     need: wp.array(dtype=wp.int32),
+    stride: int,  # threads launched: each climbs from leaves tid, tid + stride, ... (persistent threads)
 ):
-    """The climbs from leaves first, first + stride, ... (one per thread when stride >= n), with the merge
+    """The climbs from leaves tid, tid + stride, ... (one per thread when stride >= n), with the merge
     buffer in registers: every buffer index is a constant after unrolling. Slots 0 .. MAX_KEEP - 1 hold the
     left child's list, MAX_KEEP .. the right one's; a bit mask marks the live entries, so a merge writes
     slot a and clears slot b without moving entries. The thread going on reloads both lists (its own too)
     in one batch of independent loads. One loop iteration is one level: a lane whose climb stops starts
     its next leaf in the next iteration, so a warp's lanes stay busy instead of idling until its longest
     climb ends (the climb is a chain of latencies: idle lanes are lost throughput)."""
-    i = int(first)
-    lo_i = int(i)
-    hi_i = int(i)
+    i = wp.tid() - stride  # the start block steps to the thread's first leaf
+    lo_i = int(0)
+    hi_i = int(0)
     ids = new_list_i()
     meta = new_list_i()
     xa = new_list_f()
@@ -341,6 +340,7 @@ def climb(
     start = int(1)
     while True:
         if start == 1:
+            i += stride
             if i >= n:
                 return
             start = 0
@@ -380,7 +380,6 @@ def climb(
                         k = 2
                         hi_i = i + 1
                 elif leaf_goes_left(keys, n, i - 1) == 1:
-                    i += stride
                     start = 1
                     continue
             root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
@@ -458,7 +457,6 @@ def climb(
             if write_need == 1:
                 need[n - 1 + s] = wp.where(root_meta < LEAF_META, root_meta, 0)
             wp.atomic_max(counters, 2, (root_meta >> 4) + 1)
-            i += stride
             start = 1
             continue
         # ---- publish the live entries (compacted) and climb ----
@@ -481,7 +479,6 @@ def climb(
             parent = lo_i - 1
         prev = publish_exchange(other, parent, wp.where(left == 1, lo_i + 1, hi_i + 1))
         if prev == 0:  # the sibling's climb is not done: it goes on from here
-            i += stride
             start = 1
             continue
         acquire_fence()
@@ -511,34 +508,6 @@ def climb(
                     zb[q] = e1[2]
         mask = ((1 << m_left) - 1) | (((1 << m_right) - 1) << MAX_KEEP)
         k = m_left + m_right
-
-
-@wp.kernel(**BUILD_OPTIONS)
-def hploc_build(
-    keys: wp.array(dtype=wp.uint64),
-    order: wp.array(dtype=wp.int32),
-    prim_lower: wp.array(dtype=wp.vec3),
-    prim_upper: wp.array(dtype=wp.vec3),
-    n: int,
-    seg_shift: int,
-    c_trav: float,
-    c_isect: float,
-    max_leaf: int,
-    other: wp.array(dtype=wp.int32),
-    clist: wp.array(dtype=wp.vec4),
-    clist_n: wp.array(dtype=wp.int32),
-    counters: wp.array(dtype=wp.int32),
-    nodes: wp.array(dtype=wp.vec4),
-    node_info: wp.array(dtype=wp.vec4i),
-    roots_raw: wp.array(dtype=wp.int32),
-    write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
-    need: wp.array(dtype=wp.int32),
-    stride: int,  # threads launched: each climbs from leaves i, i + stride, ... (persistent threads)
-):
-    """One climb per leaf (climb); with fewer threads than leaves, each thread takes its next leaf as soon as
-    a climb stops."""
-    climb(wp.tid(), stride, keys, order, prim_lower, prim_upper, n, seg_shift, c_trav, c_isect, max_leaf, other, clist,
-          clist_n, counters, nodes, node_info, roots_raw, write_need, need)
 
 
 @wp.kernel
