@@ -21,9 +21,9 @@ that stays inner (bvh_common.py layout): a child that is a primitive or a collap
 leaf there, and its primitives get consecutive slots of the output order (from a scan of the slots each
 record needs in large builds, else one atomic per record: a single counter that half a million records
 contend for costs more than the scan), and, for triangle meshes, their vertex data (no gather pass).
-Node ids: 0..n-1 are the sorted primitives, n + k the k-th inner node created; record k belongs to
-inner node n + k (collapsed nodes write zero records). Node ids and slot positions depend on thread
-timing, the tree does not.
+Node ids: 0..n-1 are the sorted primitives, n + k an inner node made by a merge that took id k, one of
+the splits of its LBVH range (ID_POOL below); record k belongs to inner node n + k (collapsed nodes and
+the splits between meshes write zero records). Slot positions depend on thread timing, the tree does not.
 """
 
 
@@ -33,7 +33,7 @@ from typing import Any
 import warp as wp
 
 from luxwarp.kernels.bvh_build import gather_triangle, is_segment_range, segment_of
-from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int, int_bits_as_float, load_int_coherent,
+from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int, int_bits_as_float,
                                         sah_collapse)
 
 wp.set_module_options({"enable_backward": False})
@@ -95,44 +95,47 @@ def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
 def acquire_fence(): ...
 
 
-# LUXWARP_BVH_AGG=1 (experiments): the node-id counter is taken once per warp (the lanes at this point
-# together), not once per thread: half a million threads add to that one address per million triangles
-_AGG = os.environ.get("LUXWARP_BVH_AGG", "0") == "1"
+# Record ids come from the climb itself, not from a counter: a range [lo, hi] of the LBVH owns the ids lo ..
+# hi - 1 (its splits), and of those, the ones its merges have not used ("free": one fewer than its clusters)
+# are published with its list. At a level the pool is both children's free ids and the level's own split,
+# k - 1 ids for k clusters, one for each merge down to one: no atomic on a single address that half a
+# million merges per million triangles contend for, and one dependent round trip a level less. Ids above a
+# mesh's root (the splits between meshes) stay unused (UNUSED_RECORD). LUXWARP_BVH_IDS=counter: ids from
+# one atomic counter (the earlier scheme, for comparisons).
+ID_POOL = wp.constant(0 if os.environ.get("LUXWARP_BVH_IDS", "pool") == "counter" else 1)
+UNUSED_RECORD = wp.constant(1 << 30)  # node_info[t][2] of an id no merge takes (no record)
 
 
 @wp.func_native("""
 #if defined(__CUDA_ARCH__)
-""" + ("""
-unsigned mask = __activemask();
-int lane = threadIdx.x & 31;
-unsigned below = (1u << lane) - 1u;
-int prefix = 0, total = 0;
-for (int b = 0; b < 5; ++b) {  // v < 32
-    unsigned bits = __ballot_sync(mask, (v >> b) & 1);
-    prefix += __popc(bits & below) << b;
-    total += __popc(bits) << b;
-}
-int leader = __ffs(mask) - 1;
-int base = 0;
-if (lane == leader) base = atomicAdd(a.data + i, total);
-return __shfl_sync(mask, base, leader) + prefix;
-""" if _AGG else "return atomicAdd(a.data + i, v);") + """
+return atomicAdd(a.data + i, v);
 #else
 int old = a.data[i]; a.data[i] += v; return old;
 #endif
 """)
 def take_ids(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
-    """a[i] += v (0 <= v < 32), returning the old value (the first of this thread's v new ids). With
-    LUXWARP_BVH_AGG=1 the lanes here together must all pass the same (a, i): the leader adds their sum."""
+    """a[i] += v, returning the old value (the first of this thread's v new ids; LUXWARP_BVH_IDS=counter)."""
     ...
+
+
+@wp.func_native("""
+#if defined(__CUDA_ARCH__)
+int4 v = __ldcg((const int4*)(a.data) + i);
+return wp::vec4i(v.x, v.y, v.z, v.w);
+#else
+return a.data[i];
+#endif
+""")
+def load_vec4i_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec4i: ...
+
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
 # 1M triangles, SAH): 4,2 0.132 / 2.54, 3.87 / 4.44; 3,2 0.090 / 1.63, 3.88 / 4.45; 3,1 0.090 / 1.57 but
 # SAH 8.2 / 9.7. Session 5's one-thread-per-merge kernel: 8,4 2.9 / 70 ms, 4,2 1.7 / 18 ms (whole build).
 _KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "3,2").split(",")]
-if not 1 <= _KEEP[1] <= _KEEP[0] <= 16:
-    raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 16")
+if not 1 <= _KEEP[1] <= _KEEP[0] <= 4:  # a published list's free ids (one fewer than its clusters) fit a vec4i
+    raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 4")
 MAX_KEEP = wp.constant(_KEEP[0])
 MIN_KEEP = wp.constant(_KEEP[1])
 LIST = 2 * _KEEP[0]  # the merge buffer holds both children's lists
@@ -269,8 +272,10 @@ def cluster_ref(c: int, n: int, size: int, slot: int, order: wp.array(dtype=wp.i
 @wp.func
 def is_record(t: int, node_info: wp.array(dtype=wp.vec4i), counters: wp.array(dtype=wp.int32)) -> int:
     """1 if record t belongs to a created node that stays inner (n - segments nodes are created; the
-    nodes inside a collapsed leaf have no record of their own)."""
-    if t >= counters[0] or node_info[t][2] > 0:
+    nodes inside a collapsed leaf have no record of their own, nor have the ids between meshes)."""
+    if ID_POOL == 0 and t >= counters[0]:
+        return 0
+    if node_info[t][2] > 0:  # collapsed or UNUSED_RECORD
         return 0
     return 1
 
@@ -307,7 +312,7 @@ def hploc_build(
     max_leaf: int,
     other: wp.array(dtype=wp.int32),
     clist: wp.array(dtype=wp.vec4),
-    clist_n: wp.array(dtype=wp.int32),
+    clist_n: wp.array(dtype=wp.vec4i),  # per range: its published clusters, then (ID_POOL) its free ids
     counters: wp.array(dtype=wp.int32),
     nodes: wp.array(dtype=wp.vec4),
     node_info: wp.array(dtype=wp.vec4i),
@@ -328,6 +333,8 @@ def hploc_build(
     hi_i = int(0)
     ids = new_list_i()
     meta = new_list_i()
+    free = new_list_i()  # the level's free ids: left's at 0 .., the split at MAX_KEEP - 1, right's at MAX_KEEP ..
+    fmask = int(0)
     xa = new_list_f()
     ya = new_list_f()
     za = new_list_f()
@@ -359,6 +366,7 @@ def hploc_build(
             zb[0] = hi[2]
             mask = 1
             k = 1
+            fmask = 0
             if LEAF_PAIRS == 1 and is_segment_range(keys, n, i, i, seg_shift) == 0:
                 # a node whose children are both leaves: the left leaf's thread takes the right primitive
                 # directly (no publish, fence or exchange), the right leaf's thread stops (the two are in one
@@ -379,6 +387,8 @@ def hploc_build(
                         mask = mask | (1 << MAX_KEEP)
                         k = 2
                         hi_i = i + 1
+                        free[MAX_KEEP - 1] = i  # the pair's split
+                        fmask = 1 << (MAX_KEEP - 1)
                 elif leaf_goes_left(keys, n, i - 1) == 1:
                     start = 1
                     continue
@@ -389,8 +399,17 @@ def hploc_build(
         elif k > MAX_KEEP:
             target = MIN_KEEP
         if target < k:
-            x = take_ids(counters, 0, k - target)
+            x = int(0)
+            if ID_POOL == 0:
+                x = take_ids(counters, 0, k - target)
             while k > target:
+                if ID_POOL == 1:  # the lowest free id
+                    jf = int(0)
+                    for q in range(LIST - 1, -1, -1):
+                        if (fmask >> q) & 1 == 1:
+                            jf = q
+                    x = pick(free, jf)
+                    fmask = fmask & ~(1 << jf)
                 a = int(-1)  # the first live pair stands when every area is inf or NaN
                 b = int(-1)
                 best = float(wp.inf)
@@ -444,7 +463,7 @@ def hploc_build(
                 yb = put(yb, a, nhi[1])
                 zb = put(zb, a, nhi[2])
                 mask = mask & ~(1 << b)
-                x += 1
+                x += 1  # (the counter's next id)
                 k -= 1
         if root == 1:
             r = int(0)
@@ -457,6 +476,8 @@ def hploc_build(
             if write_need == 1:
                 need[n - 1 + s] = wp.where(root_meta < LEAF_META, root_meta, 0)
             wp.atomic_max(counters, 2, (root_meta >> 4) + 1)
+            if ID_POOL == 1 and hi_i < n - 1:  # the split above this mesh's last leaf: an id no merge takes
+                node_info[hi_i] = wp.vec4i(0, 0, UNUSED_RECORD, 0)
             start = 1
             continue
         # ---- publish the live entries (compacted) and climb ----
@@ -466,7 +487,15 @@ def hploc_build(
                 clist[2 * (lo_i + q)] = wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j]))
                 clist[2 * (lo_i + q) + 1] = wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j]))
                 q += 1
-        clist_n[lo_i] = q
+        pub = wp.vec4i(q, 0, 0, 0)
+        if ID_POOL == 1:  # and the free ids (q - 1 of them), compacted
+            f = int(1)
+            for j in range(LIST):
+                if (fmask >> j) & 1 == 1:
+                    for r in range(1, 4):
+                        pub[r] = wp.where(r == f, free[j], pub[r])
+                    f += 1
+        clist_n[lo_i] = pub
         parent = int(0)
         left = int(0)
         if lo_i == 0:
@@ -489,8 +518,16 @@ def hploc_build(
         # the merged range [lo_i, hi_i] splits after parent: its segment test and both lists, loaded together
         # (entries past a list's count are loaded too, within the array, and masked off)
         root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
-        m_left = load_int_coherent(clist_n, lo_i)
-        m_right = load_int_coherent(clist_n, parent + 1)
+        pub_left = load_vec4i_coherent(clist_n, lo_i)
+        pub_right = load_vec4i_coherent(clist_n, parent + 1)
+        m_left = pub_left[0]
+        m_right = pub_right[0]
+        if ID_POOL == 1:
+            for j in range(MAX_KEEP - 1):
+                free[j] = pub_left[1 + j]
+                free[MAX_KEEP + j] = pub_right[1 + j]
+            free[MAX_KEEP - 1] = parent
+            fmask = ((1 << (m_left - 1)) - 1) | (1 << (MAX_KEEP - 1)) | (((1 << (m_right - 1)) - 1) << MAX_KEEP)
         for side in range(2):  # unrolled, as is j: every buffer index q is a constant
             base = wp.where(side == 0, lo_i, parent + 1)
             for j in range(MAX_KEEP):

@@ -317,7 +317,7 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     launch(bvh_hploc.hploc_init, max(m + n_seg, 4), [n, n_seg, other, counters, roots_raw, use_offsets, need], device)
     node_info = scratch("hploc_info", m, wp.vec4i, device)
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
-    work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.int32, device),
+    work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.vec4i, device),
             counters, nodes, node_info, roots_raw, use_offsets, need]
     threads = bvh_hploc.climb_threads(n, device)
     launch(bvh_hploc.hploc_build, threads, [keys, order, lower, upper, n, seg_shift, *costs, *work, threads], device,

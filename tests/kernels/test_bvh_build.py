@@ -452,3 +452,28 @@ def test_tree_invariants_in_build_order(device, monkeypatch, method):
     monkeypatch.setattr(bvh_tree, "CPU_DEPTH_FIRST", False)
     test_tree_invariants_multi_segment(device, method)
     test_hploc_scan_layout(device, monkeypatch)
+
+
+def test_hploc_record_ids_are_the_splits(device, monkeypatch):
+    """hploc's merges take their record ids from the splits of their LBVH ranges (bvh_hploc ID_POOL): over
+    stale scratch, every id of a multi-mesh build is written in this build, once per merge, and exactly the
+    splits between non-empty meshes are left without a record."""
+    from luxwarp.kernels import bvh_hploc, bvh_tree
+
+    if bvh_hploc.ID_POOL == 0:
+        pytest.skip("LUXWARP_BVH_IDS=counter")
+    monkeypatch.setattr(bvh_tree, "CPU_DEPTH_FIRST", False)  # records stay at their ids
+    counts = [40, 0, 1, 300, 2, 77]
+    seg, lo, hi = mesh_boxes(counts, 5)
+    n = len(seg)
+    bvh_tree.scratch("hploc_info", n - 1, wp.vec4i, device).fill_(wp.vec4i(-7, -7, -7, -7))
+    tree = boxes_tree(lo, hi, seg, len(counts), device, "hploc")
+    info = bvh_tree.scratch("hploc_info", n - 1, wp.vec4i, device).numpy()
+    assert not np.any(info[:, 0] == -7)
+    unused = np.nonzero(info[:, 2] == int(bvh_hploc.UNUSED_RECORD))[0]
+    assert len(unused) == sum(c > 0 for c in counts) - 1
+    records = tree.nodes.numpy().reshape(-1, 16)
+    assert not np.any(records[unused])  # no record there: zeroed by the layout
+    used = info[:, 2] != int(bvh_hploc.UNUSED_RECORD)
+    merged = np.concatenate([info[used, 0], info[used, 1]])
+    assert len(np.unique(merged)) == len(merged)  # each cluster merged once
