@@ -103,6 +103,8 @@ class Tree:
     n_nodes: int  # records allocated (hploc: n - 1, of which the collapsed and never created ones are zero)
     depth: int = 1  # levels of inner nodes + 1 (an upper bound); the traversal stack needs depth - 1
     gathered: bool = False  # the layout wrote the triangle data build_tree's gather asked for
+    tri_verts: wp.array | None = None  # with gather: vec4, 3 per slot (bvh_build.gather_triangle)
+    tri_prim: wp.array | None = None  # with gather: int32 per slot, the triangle's index within its mesh
     pending: wp.array | None = None  # hploc's counters while depth is not read back yet (resolve_depth)
 
 
@@ -168,8 +170,9 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
                segment_boxes=True):  # fmt: skip
     """lower/upper: wp.array(vec3) primitive boxes (written here first if triangles = (points, indices) is
     given: one box per triangle); seg: wp.array(int32) nondecreasing segment ids. gather = (seg_first,
-    tri_verts, tri_prim) with triangles: also write each slot's triangle (bvh_build.gather_triangle); with
-    tri_prim None (one mesh), tree.order is each slot's triangle index.
+    one_mesh) with triangles: also write each slot's triangle to tree.tri_verts and tree.tri_prim
+    (bvh_build.gather_triangle; allocated after the climb is queued, so small builds queue it sooner); with
+    one_mesh, tree.tri_prim is tree.order (a slot's triangle index is its primitive).
     defer_depth: an hploc tree may come back unchecked, its depth on the device (Tree.pending): the caller
     queues more work, then checks resolve_depth(tree) <= max_depth itself (and builds again without
     defer_depth if not) before the next build on this thread (the counters are scratch).
@@ -193,8 +196,11 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
-        return Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
+        tree = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
                     *boxes, 0, 0)
+        if gather is not None:
+            tree.tri_verts, tree.tri_prim = _gather_outputs(0, gather[1], None, device)
+        return tree
     phases = _Phases(device, f"{method} n={n}") if PROFILE else None
     keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles)
     if phases:
@@ -204,7 +210,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if method in ("hploc", "ploc") and n > 1:
         if method == "hploc":
             fuse = gather is not None and not depth_first  # (the relabel moves the slots: gathered after it)
-            tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None
+            tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None  # (.., seg_first, one_mesh)
             tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather,
                                defer_depth)
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
@@ -223,11 +229,19 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if depth_first:
         _relabel_depth_first(tree, n_seg, device)
     if gather is not None and not tree.gathered:
-        tri_prim = tree.order if gather[2] is None else gather[2]  # (in place: the same value)
-        launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, *gather[:2], tri_prim],
-               device)  # fmt: skip
+        tree.tri_verts, tree.tri_prim = _gather_outputs(n, gather[1], tree.order, device)  # (order: in place)
+        launch(bvh_build.gather_triangles, n, [tree.order, triangles[0], triangles[1], seg, gather[0],
+                                               tree.tri_verts, tree.tri_prim], device)  # fmt: skip
         tree.gathered = True
     return tree
+
+
+def _gather_outputs(n, one_mesh, order, device):
+    """The gathered triangle arrays of n slots: (tri_verts, tri_prim); one mesh's tri_prim is order."""
+    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4, device=device)
+    if one_mesh and order is not None:
+        return tri_verts, order
+    return tri_verts, wp.empty(max(n, 1), dtype=wp.int32, device=device)
 
 
 def _relabel_depth_first(tree, n_seg, device):
@@ -304,7 +318,7 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
 def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None, tri_gather=None,
                 defer_depth=False):  # fmt: skip
     """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots (and the triangle data
-    if tri_gather = (points, indices, seg, seg_first, tri_verts, tri_prim)); one read-back."""
+    if tri_gather = (points, indices, seg, seg_first, one_mesh)); one read-back."""
     m = n - 1
     counters = scratch("hploc_counters", 4, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
@@ -327,14 +341,17 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     if use_offsets:
         wp.utils.array_scan(need, offsets, inclusive=False)
     do_gather = int(tri_gather is not None)
+    tri_out = (None, None)
     if tri_gather is None:  # unread stand-ins of the right types
         zeros = constant_zeros(1, device)
         tri_gather = (lower, zeros, zeros, zeros, nodes, zeros)
-    elif tri_gather[5] is None:  # one mesh: each slot's triangle index is its primitive (written twice)
-        tri_gather = (*tri_gather[:5], order_out)
+    else:  # (one mesh: each slot's triangle index is its primitive, order_out, written twice)
+        tri_out = _gather_outputs(n, tri_gather[4], order_out, device)
+        tri_gather = (*tri_gather[:4], *tri_out)
     launch(bvh_hploc.hploc_layout, m + n_seg, [n, order, node_info, roots_raw, counters, use_offsets, offsets,
                                                nodes, order_out, roots, do_gather, *tri_gather], device)  # fmt: skip
-    tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters)
+    tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters,
+                tri_verts=tri_out[0], tri_prim=tri_out[1])
     if not defer_depth or phases:
         resolve_depth(tree)
     if phases:

@@ -320,15 +320,13 @@ def build_blas_device(points, indices, seg, seg_first, n_meshes, max_leaf=None, 
     device = points.device
     lower = scratch("tri_lo", n, wp.vec3, device)
     upper = scratch("tri_hi", n, wp.vec3, device)
-    tri_verts = wp.empty(max(3 * n, 3), dtype=wp.vec4, device=device)
     one = n_meshes <= 1 and n > 0  # one mesh: a slot's triangle index is its primitive, tree.order
-    tri_prim = None if one else wp.empty(max(n, 1), dtype=wp.int32, device=device)
     tree = build_tree(lower, upper, seg, max(n_meshes, 1), device, max_leaf=max_leaf or DEFAULT_MAX_LEAF,
                       c_isect=DEFAULT_C_ISECT if c_isect is None else c_isect,
                       max_depth=blas_depth_limit(1) if max_depth is None else max_depth,
-                      triangles=(points, indices), gather=(seg_first, tri_verts, tri_prim),
+                      triangles=(points, indices), gather=(seg_first, one),
                       defer_depth=defer_depth, segment_boxes=not one_instance, method=method)  # fmt: skip
-    return tree, tri_verts, tree.order if one else tri_prim
+    return tree, tree.tri_verts, tree.tri_prim
 
 
 def _default_instances(meshes, quadrics):
