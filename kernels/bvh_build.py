@@ -16,15 +16,21 @@ REDUCE_CHUNK = 256  # primitives per warp in the segment-bounds reduction (few a
 REDUCE_PER_LANE = wp.constant(REDUCE_CHUNK // 32)
 
 
-@wp.kernel
-def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
-                        seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
-    """Empty boxes, the start of reduce_segment_bounds' atomics (one launch for the four arrays)."""
-    s = wp.tid()
+@wp.func
+def empty_segment_box(s: int, seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
+                      seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
+    """Segment s's centroid and box bounds, empty (also part of hploc_init, which saves a launch)."""
     seg_clo[s] = wp.vec3(3.0e38)
     seg_chi[s] = wp.vec3(-3.0e38)
     seg_blo[s] = wp.vec3(3.0e38)
     seg_bhi[s] = wp.vec3(-3.0e38)
+
+
+@wp.kernel
+def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
+                        seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
+    """Empty boxes, the start of reduce_segment_bounds' atomics (one launch for the four arrays)."""
+    empty_segment_box(wp.tid(), seg_clo, seg_chi, seg_blo, seg_bhi)
 
 
 # The reduction's warp-wide steps: a CUDA warp combines its lanes' partial bounds with shuffles and lane 0

@@ -32,7 +32,7 @@ from typing import Any
 
 import warp as wp
 
-from luxwarp.kernels.bvh_build import gather_triangle, is_segment_range, segment_of
+from luxwarp.kernels.bvh_build import empty_segment_box, gather_triangle, is_segment_range, segment_of
 from luxwarp.kernels.bvh_common import (box_area, encode_ref, float_bits_as_int, int_bits_as_float,
                                         sah_collapse)
 
@@ -549,8 +549,11 @@ def hploc_build(
 
 @wp.kernel
 def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32),
-               roots_raw: wp.array(dtype=wp.int32), write_need: int, need: wp.array(dtype=wp.int32)):  # fmt: skip
-    """The climb's zeroed state in one launch (instead of several fills)."""
+               roots_raw: wp.array(dtype=wp.int32), write_need: int, need: wp.array(dtype=wp.int32),
+               seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3), seg_blo: wp.array(dtype=wp.vec3),
+               seg_bhi: wp.array(dtype=wp.vec3)):  # fmt: skip
+    """The climb's zeroed state in one launch (instead of several fills), and the empty segment boxes that
+    reduce_segment_bounds starts from (bvh_build.init_segment_bounds' work: one launch less per build)."""
     t = wp.tid()
     if t < n - 1:
         other[t] = 0
@@ -558,6 +561,7 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
         need[t] = 0  # records never created (several meshes) and empty meshes take no slots
     if t < n_seg:
         roots_raw[t] = -1
+        empty_segment_box(t, seg_clo, seg_chi, seg_blo, seg_bhi)
     if t < 4:
         counters[t] = 0
 

@@ -193,7 +193,9 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     else:
         seg_box += [scratch("seg_blo", n_seg, wp.vec3, device), scratch("seg_bhi", n_seg, wp.vec3, device)]
     boxes = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)  # the tree's seg_lower, seg_upper
-    launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
+    hploc_state = _start_hploc(n, n_seg, seg_box, device) if method == "hploc" and n > 1 else None
+    if hploc_state is None:  # (hploc_init empties the segment boxes too)
+        launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
     if n == 0:
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
         tree = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
@@ -211,8 +213,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
         if method == "hploc":
             fuse = gather is not None and not depth_first  # (the relabel moves the slots: gathered after it)
             tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None  # (.., seg_first, one_mesh)
-            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases, tri_gather,
-                               defer_depth)
+            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, hploc_state, phases,
+                               tri_gather, defer_depth)  # fmt: skip
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
             tree = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
         if tree is not None and tree.pending is None and tree.depth > max_depth:
@@ -315,10 +317,9 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, slot_order, roots, None, None, n, n - 1, depth)
 
 
-def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, phases=None, tri_gather=None,
-                defer_depth=False):  # fmt: skip
-    """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots (and the triangle data
-    if tri_gather = (points, indices, seg, seg_first, one_mesh)); one read-back."""
+def _start_hploc(n, n_seg, seg_box, device):
+    """hploc's zeroed state, queued first (the launch also empties the segment boxes): (other, counters,
+    roots_raw, use_offsets, need, offsets)."""
     m = n - 1
     counters = scratch("hploc_counters", 4, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
@@ -328,7 +329,17 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, p
     if use_offsets:
         need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
         offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-    launch(bvh_hploc.hploc_init, max(m + n_seg, 4), [n, n_seg, other, counters, roots_raw, use_offsets, need], device)
+    launch(bvh_hploc.hploc_init, max(m + n_seg, 4), [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box],
+           device)  # fmt: skip
+    return other, counters, roots_raw, use_offsets, need, offsets
+
+
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, state, phases=None, tri_gather=None,
+                defer_depth=False):  # fmt: skip
+    """Two launches (bvh_hploc.py) after _start_hploc's: the clustering climb, then records and leaf slots
+    (and the triangle data if tri_gather = (points, indices, seg, seg_first, one_mesh)); one read-back."""
+    m = n - 1
+    other, counters, roots_raw, use_offsets, need, offsets = state
     node_info = scratch("hploc_info", m, wp.vec4i, device)
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.vec4i, device),
