@@ -26,7 +26,7 @@ SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (roun
 SCAN_LAYOUT_ABOVE = 262144
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 # CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
-# LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only)
+# LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only), =0 none
 CPU_DEPTH_FIRST = True
 
 
@@ -183,7 +183,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     <= log2(largest segment) + 2: any max_depth >= 29 is always met)."""
     n = lower.shape[0]
     method = method or os.environ.get("LUXWARP_BVH_METHOD") or default_method(n, device)  # env: comparisons
-    depth_first = (CPU_DEPTH_FIRST and wp.get_device(device).is_cpu) or os.environ.get("LUXWARP_BVH_DFS") == "1"
+    dfs = os.environ.get("LUXWARP_BVH_DFS")  # "1" / "0": relabel on every device / on none (comparisons)
+    depth_first = dfs == "1" or (dfs != "0" and CPU_DEPTH_FIRST and wp.get_device(device).is_cpu)
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
