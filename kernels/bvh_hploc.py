@@ -126,13 +126,17 @@ return wp::vec4i(v.x, v.y, v.z, v.w);
 return a.data[i];
 #endif
 """)
-def load_vec4i_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec4i: ...
+def load_vec4i_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec4i:
+    """a[i] from L2, one 16-byte load: a must start 16-byte aligned (a whole array, as scratch gives; not a
+    view at an odd offset: _emit_hploc checks)."""
+    ...
 
 
 # clusters a range keeps at most (merging starts above), and keeps after a merge event below a mesh root;
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
 # 1M triangles, SAH): 4,2 0.132 / 2.54, 3.87 / 4.44; 3,2 0.090 / 1.63, 3.88 / 4.45; 3,1 0.090 / 1.57 but
-# SAH 8.2 / 9.7. Session 5's one-thread-per-merge kernel: 8,4 2.9 / 70 ms, 4,2 1.7 / 18 ms (whole build).
+# SAH 8.2 / 9.7. Session 5's one-thread-per-merge kernel: 8,4 2.9 / 70 ms, 4,2 1.7 / 18 ms (whole build;
+# max 4 since the id pool, whose free ids travel in a vec4i with the list count).
 _KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "3,2").split(",")]
 if not 1 <= _KEEP[1] <= _KEEP[0] <= 4:  # a published list's free ids (one fewer than its clusters) fit a vec4i
     raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 4")
@@ -404,6 +408,7 @@ def hploc_build(
                 x = take_ids(counters, 0, k - target)
             while k > target:
                 if ID_POOL == 1:  # the lowest free id
+                    assert fmask != 0  # k clusters come with k - 1 free ids (checked in debug builds)
                     jf = int(0)
                     for q in range(LIST - 1, -1, -1):
                         if (fmask >> q) & 1 == 1:

@@ -343,7 +343,9 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, s
     other, counters, roots_raw, use_offsets, need, offsets = state
     node_info = scratch("hploc_info", m, wp.vec4i, device)
     nodes = wp.empty(4 * m, dtype=wp.vec4, device=device)  # boxes from the climb, the rest from the layout
-    work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), scratch("hploc_clist_n", n, wp.vec4i, device),
+    clist_n = scratch("hploc_clist_n", n, wp.vec4i, device)
+    assert clist_n.ptr % 16 == 0  # the climb loads its entries 16 bytes at a time
+    work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), clist_n,
             counters, nodes, node_info, roots_raw, use_offsets, need]
     threads = bvh_hploc.climb_threads(n, device)
     launch(bvh_hploc.hploc_build, threads, [keys, order, lower, upper, n, seg_shift, *costs, *work, threads], device,
