@@ -67,20 +67,23 @@ def launch(kernel, dim, args, device, block_dim=256):
     a replay repacks only the arguments that changed (arrays by identity, scalars by value), which costs a
     fraction of a fresh launch's argument packing (small builds are launch-overhead bound). The record keeps
     its last arguments alive, so launches over arrays larger than SCRATCH_LIMIT are not recorded."""
-    if any(isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT for a in args):
-        wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)  # a record would keep big arrays alive
-        return
     key = (kernel, str(device), threading.get_ident())
     rec = _LAUNCHES.get(key)
     if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
         rec = None  # the module was reloaded (new options, cache cleared): record again
     if rec is None:
+        if any(_too_big_to_keep(a) for a in args):
+            wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)
+            return
         cmd = wp.launch(kernel, dim, inputs=args, device=device, record_cmd=True, block_dim=block_dim)
         _LAUNCHES[key] = rec = [cmd, list(args), dim]
     else:
         cmd, old, old_dim = rec
         for i, (a, b) in enumerate(zip(args, old)):
             if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b):
+                if _too_big_to_keep(a):  # (only a changed argument can be a new big array)
+                    wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)
+                    return
                 cmd.set_param_at_index(i, a)
                 old[i] = a
         if dim != old_dim:
@@ -90,6 +93,11 @@ def launch(kernel, dim, args, device, block_dim=256):
 
 
 _LAUNCHES = {}
+
+
+def _too_big_to_keep(a) -> bool:
+    """An array a launch record must not keep alive (launch() passes it without recording)."""
+    return isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT
 
 
 @dataclass

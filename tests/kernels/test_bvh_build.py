@@ -477,3 +477,37 @@ def test_hploc_record_ids_are_the_splits(device, monkeypatch):
     used = info[:, 2] != int(bvh_hploc.UNUSED_RECORD)
     merged = np.concatenate([info[used, 0], info[used, 1]])
     assert len(np.unique(merged)) == len(merged)  # each cluster merged once
+
+
+@wp.kernel
+def _add_one(src: wp.array(dtype=float), n: int, dst: wp.array(dtype=float)):
+    i = wp.tid()
+    if i < n:
+        dst[i] = src[i] + 1.0
+
+
+def test_recorded_launches_replay_changed_arguments(device, monkeypatch):
+    """bvh_tree.launch replays a recorded launch with only the changed arguments repacked; arrays above
+    SCRATCH_LIMIT go through an unrecorded launch, so that no record keeps them alive."""
+    import threading
+    import weakref
+
+    from luxwarp.kernels import bvh_tree
+
+    monkeypatch.setattr(bvh_tree, "SCRATCH_LIMIT", 8)
+    small = [wp.array(np.arange(4, dtype=np.float32) * k, dtype=float, device=device) for k in (1, 2)]
+    out = wp.zeros(4, dtype=float, device=device)
+    for src in small + small[::-1]:
+        bvh_tree.launch(_add_one, 4, [src, 4, out], device)
+        np.testing.assert_array_equal(out.numpy(), src.numpy() + 1.0)
+    big = wp.array(np.arange(16, dtype=np.float32), dtype=float, device=device)
+    big_out = wp.zeros(16, dtype=float, device=device)
+    bvh_tree.launch(_add_one, 16, [big, 16, big_out], device)  # a changed argument that is too big to keep
+    np.testing.assert_array_equal(big_out.numpy(), np.arange(16) + 1.0)
+    record = bvh_tree._LAUNCHES[(_add_one, str(device), threading.get_ident())][1]
+    assert not any(a is big or a is big_out for a in record)
+    alive = weakref.ref(big)
+    del big
+    assert alive() is None  # nothing kept the big array
+    bvh_tree.launch(_add_one, 4, [small[0], 3, out], device)  # a changed scalar only
+    np.testing.assert_array_equal(out.numpy()[:3], small[0].numpy()[:3] + 1.0)
