@@ -100,18 +100,6 @@ def load_float_coherent(a: wp.array(dtype=float), i: int) -> float: ...
 @wp.func_native(
     """
 #if defined(__CUDA_ARCH__)
-return __ldcg((const int*)(a.data) + i);
-#else
-return a.data[i];
-#endif
-"""
-)
-def load_int_coherent(a: wp.array(dtype=int), i: int) -> int: ...
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
 return __int_as_float(x);
 #else
 float f; memcpy(&f, &x, 4); return f;
