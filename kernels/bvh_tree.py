@@ -72,20 +72,21 @@ def launch(kernel, dim, args, device, block_dim=256):
     if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
         rec = None  # the module was reloaded (new options, cache cleared): record again
     if rec is None:
-        if any(_too_big_to_keep(a) for a in args):
-            wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)
-            return
+        changed = list(enumerate(args))
+    else:  # (an unchanged argument was checked when it was recorded)
+        changed = [(i, a) for i, (a, b) in enumerate(zip(args, rec[1]))
+                   if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b)]
+    if changed and any(isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT for _, a in changed):
+        wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)  # a record would keep big arrays alive
+        return
+    if rec is None:
         cmd = wp.launch(kernel, dim, inputs=args, device=device, record_cmd=True, block_dim=block_dim)
         _LAUNCHES[key] = rec = [cmd, list(args), dim]
     else:
         cmd, old, old_dim = rec
-        for i, (a, b) in enumerate(zip(args, old)):
-            if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b):
-                if _too_big_to_keep(a):  # (only a changed argument can be a new big array)
-                    wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)
-                    return
-                cmd.set_param_at_index(i, a)
-                old[i] = a
+        for i, a in changed:
+            cmd.set_param_at_index(i, a)
+            old[i] = a
         if dim != old_dim:
             cmd.set_dim(dim)
             rec[2] = dim
@@ -93,11 +94,6 @@ def launch(kernel, dim, args, device, block_dim=256):
 
 
 _LAUNCHES = {}
-
-
-def _too_big_to_keep(a) -> bool:
-    """An array a launch record must not keep alive (launch() passes it without recording)."""
-    return isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT
 
 
 @dataclass
