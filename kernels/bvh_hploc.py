@@ -303,6 +303,16 @@ def put(v: Any, j: int, x: Any):
     return r
 
 
+@wp.func
+def lowest_set(mask: int) -> int:
+    """The lowest buffer slot whose bit is set in mask (0 if none), over constant indices."""
+    r = int(0)
+    for j in range(LIST - 1, -1, -1):
+        if (mask >> j) & 1 == 1:
+            r = j
+    return r
+
+
 @wp.kernel(**BUILD_OPTIONS)
 def hploc_build(
     keys: wp.array(dtype=wp.uint64),
@@ -409,10 +419,7 @@ def hploc_build(
             while k > target:
                 if ID_POOL == 1:  # the lowest free id
                     assert fmask != 0  # k clusters come with k - 1 free ids (checked in debug builds)
-                    jf = int(0)
-                    for q in range(LIST - 1, -1, -1):
-                        if (fmask >> q) & 1 == 1:
-                            jf = q
+                    jf = lowest_set(fmask)
                     x = pick(free, jf)
                     fmask = fmask & ~(1 << jf)
                 a = int(-1)  # the first live pair stands when every area is inf or NaN
@@ -471,10 +478,7 @@ def hploc_build(
                 x += 1  # (the counter's next id)
                 k -= 1
         if root == 1:
-            r = int(0)
-            for j in range(LIST - 1, -1, -1):
-                if (mask >> j) & 1 == 1:
-                    r = j
+            r = lowest_set(mask)
             s = segment_of(keys, lo_i, seg_shift)
             roots_raw[s] = pick(ids, r)
             root_meta = pick(meta, r)
