@@ -48,7 +48,9 @@ _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
 BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
 BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "256"))  # threads per block of the climb
 # LUXWARP_BVH_PERSIST=N (experiments): launch N climb threads per SM on CUDA, each taking leaf after leaf
-# (its next as soon as a climb stops), instead of one thread per leaf (0); hploc_build's stride
+# (its next as soon as a climb stops), instead of one thread per leaf (0); hploc_build's stride. Slower on an
+# H100 (session 10, ms at 1M / 5.8M: 512 per SM 2.46 / 14.1, 384 per SM at 168 registers and 128-thread
+# blocks 2.49 / 13.4, against 2.14 / 10.35 with one thread per leaf), so off by default.
 PERSIST_PER_SM = int(os.environ.get("LUXWARP_BVH_PERSIST", "0"))
 
 
@@ -63,8 +65,10 @@ def climb_threads(n, device) -> int:
 # "sc": __threadfence() before and after the exchange; "acqrel": fence.acq_rel.gpu before and after;
 # "atom": the exchange itself is atom.acq_rel.gpu, no separate fence (both need sm_70 or later). Each is
 # a release before the exchange and an acquire after it (without the acquire, nothing orders the
-# sibling's list loads after the exchange: the right list's address is known before it).
-_FENCE = os.environ.get("LUXWARP_BVH_FENCE", "sc")
+# sibling's list loads after the exchange: the right list's address is known before it). H100, session 10,
+# whole build ms at 10k / 100k / 1M / 5.8M triangles: sc 0.327 / 0.532 / 2.139 / 10.35, atom 0.304 / 0.495 /
+# 2.018 / 9.90 (the climb kernel 1.24 -> 1.16 ms at 1M): atom is the default.
+_FENCE = os.environ.get("LUXWARP_BVH_FENCE", "atom")
 _FENCE_CODE = {"sc": ("__threadfence();", "__threadfence();"),
                "acqrel": ('asm volatile("fence.acq_rel.gpu;" ::: "memory");',) * 2,
                "atom": ("", "")}[_FENCE]  # fmt: skip
