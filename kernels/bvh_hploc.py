@@ -140,8 +140,12 @@ def load_vec4i_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec4i:
 # LUXWARP_BVH_KEEP="max,min" for experiments. H100, session 6, the register climb (build kernel ms at 10k /
 # 1M triangles, SAH): 4,2 0.132 / 2.54, 3.87 / 4.44; 3,2 0.090 / 1.63, 3.88 / 4.45; 3,1 0.090 / 1.57 but
 # SAH 8.2 / 9.7. Session 5's one-thread-per-merge kernel: 8,4 2.9 / 70 ms, 4,2 1.7 / 18 ms (whole build;
-# max 4 since the id pool, whose free ids travel in a vec4i with the list count).
-_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "3,2").split(",")]
+# max 4 since the id pool, whose free ids travel in a vec4i with the list count). Session 10: 2,2 gives the
+# same trees to within 0.2% SAH (benchmark mesh 3.880 / 4.186 / 4.456 at 10k / 100k / 1M against 3.876 /
+# 4.182 / 4.453; six real-scene PLY meshes -0.2 .. +0.15%), a 4-entry buffer (6 pairs a merge, not 15) that
+# fits the 128-register cap without spills on sm_90 (126 registers; 3,2 spills 216 B), and CPU builds of
+# 0.68x (1M) / 0.86x (100k) the time of 3,2; not yet timed on a GPU.
+_KEEP = [int(v) for v in os.environ.get("LUXWARP_BVH_KEEP", "2,2").split(",")]
 if not 1 <= _KEEP[1] <= _KEEP[0] <= 4:  # a published list's free ids (one fewer than its clusters) fit a vec4i
     raise ValueError(f"LUXWARP_BVH_KEEP={_KEEP}: need 1 <= min <= max <= 4")
 MAX_KEEP = wp.constant(_KEEP[0])
