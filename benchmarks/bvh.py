@@ -161,13 +161,33 @@ def trace_luxwarp(accel, rays, device, variant=None):
     return out
 
 
+WARM_UP_S = 0.05  # builds before timing: the first compiles, the rest bring the GPU's clocks up
+MIN_TIMED_S = 0.1  # fast builds repeat until about this long has been timed (at most MAX_BUILD_REPEATS)
+MAX_BUILD_REPEATS = 30
+
+
 def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, warm_up=True):
-    """Build (best of repeats, after a warm-up build that compiles) and prepare the trace launches."""
-    holder = []
+    """Build (best of repeats, after warm-up builds: the first compiles) and prepare the trace launches.
+    With one warm-up build the first builder timed at a size came out slower than the same build timed
+    later (H100, session 10: 0.51 ms at 10k triangles, against 0.33 two rows later; most likely a GPU whose
+    clocks had dropped during the mesh and ray setup). Only the newest build is kept, so repeats of big
+    builds do not pile up in memory."""
+    holder = [None]
+
+    def one():
+        holder[0] = None  # (freed first: the pool can hand the same memory to the next build)
+        holder[0] = build()
+
     if warm_up:
-        holder.append(build())
-    build_s = best_time(lambda: holder.append(build()), device, build_repeats)
-    obj = holder[-1]
+        t0 = time.perf_counter()
+        one()
+        while time.perf_counter() - t0 < WARM_UP_S:
+            one()
+        wp.synchronize_device(device)
+        t = best_time(one, device, 1)
+        build_repeats = max(build_repeats, min(MAX_BUILD_REPEATS, int(MIN_TIMED_S / max(t, 1e-6))))
+    build_s = best_time(one, device, build_repeats)
+    obj = holder[0]
     traced = tracer(obj, rays, device)
     for fn, _, _ in traced.values():
         fn()  # compile / warm up
