@@ -31,6 +31,12 @@ CPU_DEPTH_FIRST = True
 
 
 SCRATCH_LIMIT = 1 << 18  # builds up to this many primitives keep their scratch arrays (~100 B each) for the next build
+# launches whose changed arrays are bigger than this are not recorded (a record keeps its last arguments alive).
+# In bytes, not elements: the limit was SCRATCH_LIMIT elements, which sent three launches of the 100k-triangle
+# CUDA build (reduce_segment_bounds, the climb and the layout: nodes has 4 vec4 per record, 400k elements but
+# 6.4 MB) through unrecorded launches; on an H100 host those took 50 / 65 / 64 us against 12 / 22 / 33 us at 10k
+# (session 10 timeline; builds this small are host bound). Now the first unrecorded sizes are around 1M.
+RECORD_LIMIT_BYTES = 64 << 20
 
 
 def scratch(name, n, dtype, device, zero=False):
@@ -66,7 +72,7 @@ def launch(kernel, dim, args, device, block_dim=256):
     """wp.launch(kernel, dim, inputs=args) through a recorded launch kept per kernel, device and thread:
     a replay repacks only the arguments that changed (arrays by identity, scalars by value), which costs a
     fraction of a fresh launch's argument packing (small builds are launch-overhead bound). The record keeps
-    its last arguments alive, so launches over arrays larger than SCRATCH_LIMIT are not recorded."""
+    its last arguments alive, so launches with a changed array over RECORD_LIMIT_BYTES are not recorded."""
     key = (kernel, str(device), threading.get_ident())
     rec = _LAUNCHES.get(key)
     if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
@@ -76,7 +82,8 @@ def launch(kernel, dim, args, device, block_dim=256):
     else:  # (an unchanged argument was checked when it was recorded)
         changed = [(i, a) for i, (a, b) in enumerate(zip(args, rec[1]))
                    if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b)]
-    if changed and any(isinstance(a, wp.array) and a.shape[0] > SCRATCH_LIMIT for _, a in changed):
+    if changed and any(isinstance(a, wp.array) and a.size * wp.types.type_size_in_bytes(a.dtype) > RECORD_LIMIT_BYTES
+                       for _, a in changed):  # fmt: skip
         wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)  # a record would keep big arrays alive
         return
     if rec is None:

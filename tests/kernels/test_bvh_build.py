@@ -488,13 +488,13 @@ def _add_one(src: wp.array(dtype=float), n: int, dst: wp.array(dtype=float)):
 
 def test_recorded_launches_replay_changed_arguments(device, monkeypatch):
     """bvh_tree.launch replays a recorded launch with only the changed arguments repacked; arrays above
-    SCRATCH_LIMIT go through an unrecorded launch, so that no record keeps them alive."""
+    RECORD_LIMIT_BYTES go through an unrecorded launch, so that no record keeps them alive."""
     import threading
     import weakref
 
     from luxwarp.kernels import bvh_tree
 
-    monkeypatch.setattr(bvh_tree, "SCRATCH_LIMIT", 8)
+    monkeypatch.setattr(bvh_tree, "RECORD_LIMIT_BYTES", 32)  # 4 floats are recorded, 16 are not
     small = [wp.array(np.arange(4, dtype=np.float32) * k, dtype=float, device=device) for k in (1, 2)]
     out = wp.zeros(4, dtype=float, device=device)
     for src in small + small[::-1]:
