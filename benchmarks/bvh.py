@@ -170,24 +170,25 @@ def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, warm_u
     """Build (best of repeats, after warm-up builds: the first compiles) and prepare the trace launches.
     With one warm-up build the first builder timed at a size came out slower than the same build timed
     later (H100, session 10: 0.51 ms at 10k triangles, against 0.33 two rows later; most likely a GPU whose
-    clocks had dropped during the mesh and ray setup). Only the newest build is kept, so repeats of big
-    builds do not pile up in memory."""
-    holder = [None]
+    clocks had dropped during the mesh and ray setup). At most two builds are alive at a time, and the older
+    one is dropped outside the timed part (a wp.Mesh frees its arrays when it goes)."""
+    keep = []
 
-    def one():
-        holder[0] = None  # (freed first: the pool can hand the same memory to the next build)
-        holder[0] = build()
+    def timed():
+        del keep[:-1]
+        wp.synchronize_device(device)
+        t0 = time.perf_counter()
+        keep.append(build())
+        wp.synchronize_device(device)
+        return time.perf_counter() - t0
 
     if warm_up:
-        t0 = time.perf_counter()
-        one()
-        while time.perf_counter() - t0 < WARM_UP_S:
-            one()
-        wp.synchronize_device(device)
-        t = best_time(one, device, 1)
-        build_repeats = max(build_repeats, min(MAX_BUILD_REPEATS, int(MIN_TIMED_S / max(t, 1e-6))))
-    build_s = best_time(one, device, build_repeats)
-    obj = holder[0]
+        spent = timed()
+        while spent < WARM_UP_S:
+            spent += timed()
+        build_repeats = max(build_repeats, min(MAX_BUILD_REPEATS, int(MIN_TIMED_S / max(timed(), 1e-6))))
+    build_s = min(timed() for _ in range(build_repeats))
+    obj = keep[-1]
     traced = tracer(obj, rays, device)
     for fn, _, _ in traced.values():
         fn()  # compile / warm up
