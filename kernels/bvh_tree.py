@@ -82,8 +82,7 @@ def launch(kernel, dim, args, device, block_dim=256):
     else:  # (an unchanged argument was checked when it was recorded)
         changed = [(i, a) for i, (a, b) in enumerate(zip(args, rec[1]))
                    if a is not b and (isinstance(a, wp.array) or isinstance(b, wp.array) or a != b)]
-    if changed and any(isinstance(a, wp.array) and a.size * wp.types.type_size_in_bytes(a.dtype) > RECORD_LIMIT_BYTES
-                       for _, a in changed):  # fmt: skip
+    if any(isinstance(a, wp.array) and a.capacity > RECORD_LIMIT_BYTES for _, a in changed):
         wp.launch(kernel, dim, inputs=args, device=device, block_dim=block_dim)  # a record would keep big arrays alive
         return
     if rec is None:
