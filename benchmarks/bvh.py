@@ -175,12 +175,8 @@ def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, warm_u
     keep = []
 
     def timed():
-        del keep[:-1]
-        wp.synchronize_device(device)
-        t0 = time.perf_counter()
-        keep.append(build())
-        wp.synchronize_device(device)
-        return time.perf_counter() - t0
+        del keep[:-1]  # (before best_time's synchronise and clock start)
+        return best_time(lambda: keep.append(build()), device, 1)
 
     if warm_up:
         spent = timed()
