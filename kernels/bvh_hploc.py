@@ -99,6 +99,149 @@ def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
 def acquire_fence(): ...
 
 
+# The block-local climb (LUXWARP_BVH_LOCAL=0 turns it off, experiments): an LBVH node whose whole range lies
+# within the leaves of one thread block is climbed by two threads of that block, so they publish their lists
+# and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope acquire (which
+# empties the SM's L1). node_in_block tells from the keys alone, the same for both children, which nodes
+# those are. One thread per leaf only (block b holds leaves b * B .. b * B + B - 1). Shared per block: B
+# exchange words, then B published counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the
+# "shared" operations go to the global arrays (threads run one after the other).
+LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "1") != "0"
+_SMEM = f"""
+#define LW_B {BUILD_BLOCK}
+#define LW_PUB (4 * LW_B)
+#define LW_LIST (20 * LW_B)
+"""
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+__shared__ __align__(16) char lw_block_smem[52 * LW_B];
+((int*)lw_block_smem)[threadIdx.x] = 0;
+__syncthreads();
+return (wp::uint64)(lw_block_smem);
+#else
+return 0;
+#endif
+""")
+def block_smem_zeroed() -> wp.uint64:
+    """The block's shared scratch (a generic address), its exchange words zeroed: every thread of the block
+    must call it once, first (a barrier; the launch covers whole blocks)."""
+    ...
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+if (local) {
+    float4* s = (float4*)(smem + LW_LIST) + 2 * (pos - base);
+    s[0] = make_float4(e0.c[0], e0.c[1], e0.c[2], e0.c[3]);
+    s[1] = make_float4(e1.c[0], e1.c[1], e1.c[2], e1.c[3]);
+    return;
+}
+#endif
+a.data[2 * pos] = e0;
+a.data[2 * pos + 1] = e1;
+""")
+def list_store(local: int, smem: wp.uint64, a: wp.array(dtype=wp.vec4), base: int, pos: int, e0: wp.vec4,
+               e1: wp.vec4):  # fmt: skip
+    """List entry pos (two vec4) to the block's shared list (local) or to a."""
+    ...
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+if (local) {
+    ((int4*)(smem + LW_PUB))[pos - base] = make_int4(v.c[0], v.c[1], v.c[2], v.c[3]);
+    return;
+}
+#endif
+a.data[pos] = v;
+""")
+def pub_store(local: int, smem: wp.uint64, a: wp.array(dtype=wp.vec4i), base: int, pos: int, v: wp.vec4i):
+    """A range's published count and free ids to the block's shared copy (local) or to a."""
+    ...
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+if (local) {
+    int4 v = ((const int4*)(smem + LW_PUB))[pos - base];
+    return wp::vec4i(v.x, v.y, v.z, v.w);
+}
+int4 v = __ldcg((const int4*)(a.data) + pos);
+return wp::vec4i(v.x, v.y, v.z, v.w);
+#else
+return a.data[pos];
+#endif
+""")
+def pub_load(local: int, smem: wp.uint64, a: wp.array(dtype=wp.vec4i), base: int, pos: int) -> wp.vec4i:
+    """What pub_store wrote at pos (global: from L2, one 16-byte load; a must start 16-byte aligned)."""
+    ...
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+if (local) {
+    float4 v = ((const float4*)(smem + LW_LIST))[k - 2 * base];
+    return wp::vec4(v.x, v.y, v.z, v.w);
+}
+float4 v = __ldcg((const float4*)(a.data) + k);
+return wp::vec4(v.x, v.y, v.z, v.w);
+#else
+return a.data[k];
+#endif
+""")
+def list_load(local: int, smem: wp.uint64, a: wp.array(dtype=wp.vec4), base: int, k: int) -> wp.vec4:
+    """Half k of what list_store wrote (entry k // 2)."""
+    ...
+
+
+@wp.func_native(_SMEM + """
+#if defined(__CUDA_ARCH__)
+__threadfence_block();
+return atomicExch((int*)smem + (i - base), v);
+#else
+int old = a.data[i]; a.data[i] = v; return old;
+#endif
+""")
+def local_exchange(smem: wp.uint64, a: wp.array(dtype=wp.int32), base: int, i: int, v: int) -> int:
+    """publish_exchange for a node within the block: a block-scope fence, then a shared-memory exchange."""
+    ...
+
+
+@wp.func_native("""
+#if defined(__CUDA_ARCH__)
+__threadfence_block();
+#endif
+""")
+def local_acquire(): ...
+
+
+@wp.func
+def hb_below(y: wp.uint64, x: wp.uint64) -> int:
+    """1 if the highest set bit of y lies below that of x (y = 0 and x != 0 counts)."""
+    return wp.where(y < x and y < (x ^ y), 1, 0)
+
+
+@wp.func
+def node_in_block(keys: wp.array(dtype=wp.uint64), n: int, p: int, base: int, end: int) -> int:
+    """1 if LBVH node p (split p, between slots p and p + 1) has its whole range within slots base .. end - 1.
+    Its range ends at the nearest split on each side above it, and above p there is a split in slots a .. b
+    (splits a .. b - 1) iff keys[a] ^ keys[b] has a higher top bit than keys[p] ^ keys[p + 1] (its top bit
+    is the highest of the splits between; two splits of one top bit have a higher one between them, so
+    this is split_before's order). Among equal keys (xor 0 both) it says 0: the global climb, always right."""
+    if p < base or p > end - 2:
+        return 0
+    dp = keys[p] ^ keys[p + 1]
+    if base > 0:
+        if hb_below(dp, keys[base - 1] ^ keys[p]) == 0:
+            return 0
+    if end < n:
+        if hb_below(dp, keys[p + 1] ^ keys[end]) == 0:
+            return 0
+    return 1
+
+
 # Record ids come from the climb itself, not from a counter: a range [lo, hi] of the LBVH owns the ids lo ..
 # hi - 1 (its splits), and of those, the ones its merges have not used ("free": one fewer than its clusters)
 # are published with its list. At a level the pool is both children's free ids and the level's own split,
@@ -119,20 +262,6 @@ int old = a.data[i]; a.data[i] += v; return old;
 """)
 def take_ids(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
     """a[i] += v, returning the old value (the first of this thread's v new ids; LUXWARP_BVH_IDS=counter)."""
-    ...
-
-
-@wp.func_native("""
-#if defined(__CUDA_ARCH__)
-int4 v = __ldcg((const int4*)(a.data) + i);
-return wp::vec4i(v.x, v.y, v.z, v.w);
-#else
-return a.data[i];
-#endif
-""")
-def load_vec4i_coherent(a: wp.array(dtype=wp.vec4i), i: int) -> wp.vec4i:
-    """a[i] from L2, one 16-byte load: a must start 16-byte aligned (a whole array, as scratch gives; not a
-    view at an odd offset: _emit_hploc checks)."""
     ...
 
 
@@ -207,19 +336,6 @@ def leaf_goes_left(keys: wp.array(dtype=wp.uint64), n: int, j: int) -> int:
     if j == n - 1:
         return 0
     return split_before(keys, j, j - 1)
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
-float4 v = __ldcg((const float4*)(a.data) + i);
-return wp::vec4(v.x, v.y, v.z, v.w);
-#else
-return a.data[i];
-#endif
-"""
-)
-def load_vec4_coherent(a: wp.array(dtype=wp.vec4), i: int) -> wp.vec4: ...
 
 
 @wp.func
@@ -342,6 +458,7 @@ def hploc_build(
     write_need: int,  # 1: also write the slots each record (and leaf root) takes, for the layout's scan
     need: wp.array(dtype=wp.int32),
     stride: int,  # threads launched: each climbs from leaves tid, tid + stride, ... (persistent threads)
+    local_block: int,  # BUILD_BLOCK: the block-local climb (one thread per leaf, whole blocks launched); 0: off
 ):
     """The climbs from leaves tid, tid + stride, ... (one per thread when stride >= n), with the merge
     buffer in registers: every buffer index is a constant after unrolling. Slots 0 .. MAX_KEEP - 1 hold the
@@ -350,7 +467,15 @@ def hploc_build(
     in one batch of independent loads. One loop iteration is one level: a lane whose climb stops starts
     its next leaf in the next iteration, so a warp's lanes stay busy instead of idling until its longest
     climb ends (the climb is a chain of latencies: idle lanes are lost throughput)."""
-    i = wp.tid() - stride  # the start block steps to the thread's first leaf
+    tid = wp.tid()
+    i = tid - stride  # the start block steps to the thread's first leaf
+    base = int(0)  # the block's leaves base .. end - 1 (block-local climb)
+    end = int(0)
+    smem = wp.uint64(0)
+    if local_block > 0:
+        smem = block_smem_zeroed()
+        base = (tid // local_block) * local_block
+        end = wp.min(base + local_block, n)
     lo_i = int(0)
     hi_i = int(0)
     ids = new_list_i()
@@ -498,21 +623,6 @@ def hploc_build(
             start = 1
             continue
         # ---- publish the live entries (compacted) and climb ----
-        q = int(0)
-        for j in range(LIST):
-            if (mask >> j) & 1 == 1:
-                clist[2 * (lo_i + q)] = wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j]))
-                clist[2 * (lo_i + q) + 1] = wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j]))
-                q += 1
-        pub = wp.vec4i(q, 0, 0, 0)
-        if ID_POOL == 1:  # and the free ids (q - 1 of them), compacted
-            f = int(1)
-            for j in range(LIST):
-                if (fmask >> j) & 1 == 1:
-                    for r in range(1, 4):
-                        pub[r] = wp.where(r == f, free[j], pub[r])
-                    f += 1
-        clist_n[lo_i] = pub
         parent = int(0)
         left = int(0)
         if lo_i == 0:
@@ -523,20 +633,48 @@ def hploc_build(
             parent = hi_i
         else:
             parent = lo_i - 1
-        prev = publish_exchange(other, parent, wp.where(left == 1, lo_i + 1, hi_i + 1))
+        local = int(0)  # both children of parent publish and meet in the block's shared memory
+        if local_block > 0:
+            local = node_in_block(keys, n, parent, base, end)
+        q = int(0)
+        for j in range(LIST):
+            if (mask >> j) & 1 == 1:
+                list_store(local, smem, clist, base, lo_i + q, wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j])),
+                           wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j])))  # fmt: skip
+                q += 1
+        pub = wp.vec4i(q, 0, 0, 0)
+        if ID_POOL == 1:  # and the free ids (q - 1 of them), compacted
+            f = int(1)
+            for j in range(LIST):
+                if (fmask >> j) & 1 == 1:
+                    for r in range(1, 4):
+                        pub[r] = wp.where(r == f, free[j], pub[r])
+                    f += 1
+        pub_store(local, smem, clist_n, base, lo_i, pub)
+        bound = wp.where(left == 1, lo_i + 1, hi_i + 1)
+        prev = int(0)
+        if local == 1:
+            prev = local_exchange(smem, other, base, parent, bound)
+        else:
+            prev = publish_exchange(other, parent, bound)
         if prev == 0:  # the sibling's climb is not done: it goes on from here
             start = 1
             continue
-        acquire_fence()
+        if local == 1:
+            local_acquire()
+        else:
+            acquire_fence()
         if left == 1:
             hi_i = prev - 1
         else:
             lo_i = prev - 1
+        if local == 1 and (lo_i < base or hi_i >= end):
+            wp.atomic_add(counters, 3, 1)  # node_in_block was wrong (resolve_depth raises; the CPU's check)
         # the merged range [lo_i, hi_i] splits after parent: its segment test and both lists, loaded together
-        # (entries past a list's count are loaded too, within the array, and masked off)
+        # (entries past a list's count are loaded too, within the array or block, and masked off)
         root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
-        pub_left = load_vec4i_coherent(clist_n, lo_i)
-        pub_right = load_vec4i_coherent(clist_n, parent + 1)
+        pub_left = pub_load(local, smem, clist_n, base, lo_i)
+        pub_right = pub_load(local, smem, clist_n, base, parent + 1)
         m_left = pub_left[0]
         m_right = pub_right[0]
         if ID_POOL == 1:
@@ -545,12 +683,13 @@ def hploc_build(
                 free[MAX_KEEP + j] = pub_right[1 + j]
             free[MAX_KEEP - 1] = parent
             fmask = ((1 << (m_left - 1)) - 1) | (1 << (MAX_KEEP - 1)) | (((1 << (m_right - 1)) - 1) << MAX_KEEP)
+        limit = wp.where(local == 1, end, n)
         for side in range(2):  # unrolled, as is j: every buffer index q is a constant
-            base = wp.where(side == 0, lo_i, parent + 1)
+            first = wp.where(side == 0, lo_i, parent + 1)
             for j in range(MAX_KEEP):
-                if base + j < n:
-                    e0 = load_vec4_coherent(clist, 2 * (base + j))
-                    e1 = load_vec4_coherent(clist, 2 * (base + j) + 1)
+                if first + j < limit:
+                    e0 = list_load(local, smem, clist, base, 2 * (first + j))
+                    e1 = list_load(local, smem, clist, base, 2 * (first + j) + 1)
                     q = side * MAX_KEEP + j
                     ids[q] = float_bits_as_int(e0[3])
                     meta[q] = float_bits_as_int(e1[3])

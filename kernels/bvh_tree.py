@@ -121,8 +121,11 @@ class Tree:
 def resolve_depth(tree) -> int:
     """The tree's depth, read back now if build_tree deferred it (one synchronisation)."""
     if tree.pending is not None:
-        tree.depth = int(tree.pending.numpy()[2])
+        counters = tree.pending.numpy()
         tree.pending = None
+        if counters[3] != 0:  # (the block-local climb's own check: bvh_hploc.node_in_block)
+            raise RuntimeError(f"hploc: {counters[3]} block-local merges spanned more than their block")
+        tree.depth = int(counters[2])
     return tree.depth
 
 
@@ -358,8 +361,12 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, s
     work = [other, scratch("hploc_clist", 2 * n, wp.vec4, device), clist_n,
             counters, nodes, node_info, roots_raw, use_offsets, need]
     threads = bvh_hploc.climb_threads(n, device)
-    launch(bvh_hploc.hploc_build, threads, [keys, order, lower, upper, n, seg_shift, *costs, *work, threads], device,
-           bvh_hploc.BUILD_BLOCK)
+    block = bvh_hploc.BUILD_BLOCK
+    local_block = block if bvh_hploc.LOCAL_ON and threads >= n else 0
+    if local_block:  # whole blocks: each thread of a block takes part in its shared memory's zeroing barrier
+        threads = -(-n // block) * block
+    launch(bvh_hploc.hploc_build, threads,
+           [keys, order, lower, upper, n, seg_shift, *costs, *work, threads, local_block], device, block)
     order_out = wp.empty(n, dtype=wp.int32, device=device)
     roots = wp.empty(n_seg, dtype=wp.int32, device=device)
     if use_offsets:

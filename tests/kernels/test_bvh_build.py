@@ -8,7 +8,7 @@ import pytest
 import warp as wp
 
 from luxwarp.accel import MeshInput, build_accel
-from luxwarp.kernels import bvh_build
+from luxwarp.kernels import bvh_build, bvh_hploc
 from luxwarp.kernels.bvh_common import STACK_SIZE
 from luxwarp.kernels.bvh_intersect import intersect_closest
 from luxwarp.kernels.bvh_traverse import Hit
@@ -442,6 +442,75 @@ def test_hploc_with_fewer_climb_threads_than_leaves(device, monkeypatch):
         sah.append([tree_stats(tree, int(r))["sah"] for r in tree.roots.numpy()])
     np.testing.assert_allclose(sah[0], sah[1], rtol=1e-6)
     test_tree_invariants_multi_segment(device, "hploc")
+
+
+@wp.kernel
+def _node_in_block_kernel(keys: wp.array(dtype=wp.uint64), n: int, block: int, out: wp.array(dtype=wp.int32)):
+    p = wp.tid()
+    base = (p // block) * block
+    out[p] = bvh_hploc.node_in_block(keys, n, p, base, wp.min(base + block, n))
+
+
+def lbvh_ranges(keys):
+    """Each LBVH node's leaf range (first, last) in numpy: a split's range ends at the nearest split on each
+    side that lies above it in bvh_hploc.split_before's order (differing bits, then i ^ (i + 1), then i)."""
+    n = len(keys)
+    rank = [(int(d), i ^ (i + 1), i) for i, d in enumerate(keys[:-1] ^ keys[1:])]
+    first, last = np.zeros(n - 1, int), np.zeros(n - 1, int)
+    for out, order, edge, step in ((first, range(n - 1), 0, 1), (last, range(n - 2, -1, -1), n - 1, 0)):
+        stack = []
+        for p in order:
+            while stack and rank[stack[-1]] < rank[p]:
+                stack.pop()
+            out[p] = stack[-1] + step if stack else edge
+            stack.append(p)
+    return first, last
+
+
+@pytest.mark.parametrize("block", [8, 64, 256])
+@pytest.mark.parametrize("duplicates", [False, True])
+def test_node_in_block_matches_the_lbvh(device, block, duplicates):
+    """The block-local climb's test (bvh_hploc.node_in_block) against each node's range from the keys: exact
+    for distinct keys; among equal keys it may only say 0 (the global path) where the node is local."""
+    rng = np.random.default_rng(block + duplicates)
+    n = 3000
+    top = 2000 if duplicates else 1 << 40
+    keys = np.sort(rng.choice(top, n, replace=duplicates).astype(np.uint64) << np.uint64(rng.integers(0, 20)))
+    out = wp.zeros(n - 1, dtype=wp.int32, device=device)
+    wp.launch(_node_in_block_kernel, n - 1, inputs=[wp.array(keys, dtype=wp.uint64, device=device), n, block, out],
+              device=device)  # fmt: skip
+    got = out.numpy().astype(bool)
+    first, last = lbvh_ranges(keys)
+    base = np.arange(n - 1) // block * block
+    exact = (first >= base) & (last <= np.minimum(base + block, n) - 1)
+    assert not np.any(got & ~exact)  # never local where the siblings may sit in two blocks
+    p = np.arange(n - 1)
+    end = np.minimum(base + block, n)
+    tied = (keys[p] == keys[p + 1]) & ((base > 0) & (keys[np.maximum(base - 1, 0)] == keys[p])
+                                       | (end < n) & (keys[np.minimum(end, n - 1)] == keys[p + 1]))  # fmt: skip
+    np.testing.assert_array_equal(got[~tied], exact[~tied])  # exact wherever a split's order is by its bits
+    assert tied.any() == duplicates and 0.05 < exact.mean() < 1.0
+
+
+@pytest.mark.parametrize("local", [False, True])
+def test_hploc_block_local_climb(device, monkeypatch, local):
+    """The climb meets in shared memory for nodes within a thread block (bvh_hploc.LOCAL_ON): on and off, a
+    multi-mesh build over several blocks keeps every invariant and the same SAH, and so does one where most
+    keys are equal (every node there takes the global path)."""
+    from luxwarp.kernels import bvh_tree
+
+    counts = [700, 1, 0, 77, 2000]
+    seg, lo, hi = mesh_boxes(counts, 5)
+    monkeypatch.setattr(bvh_tree, "SCAN_LAYOUT_ABOVE", 1000)
+    sah = []
+    for on in (False, local):
+        monkeypatch.setattr(bvh_hploc, "LOCAL_ON", on)
+        tree = boxes_tree(lo, hi, seg, len(counts), device, "hploc")
+        assert sorted(tree.order.numpy().tolist()) == list(range(len(seg)))
+        sah.append([tree_stats(tree, int(r))["sah"] for r in tree.roots.numpy()])
+    np.testing.assert_allclose(sah[0], sah[1], rtol=1e-6)
+    test_tree_invariants_multi_segment(device, "hploc")
+    test_copies_of_one_triangle(device)
 
 
 @pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
