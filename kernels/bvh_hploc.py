@@ -99,14 +99,14 @@ def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
 def acquire_fence(): ...
 
 
-# The block-local climb (LUXWARP_BVH_LOCAL=0 turns it off, experiments): an LBVH node whose whole range lies
+# The block-local climb (LUXWARP_BVH_LOCAL=1; off by default until it has run on a GPU): an LBVH node whose whole range lies
 # within the leaves of one thread block is climbed by two threads of that block, so they publish their lists
 # and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope acquire (which
 # empties the SM's L1). node_in_block tells from the keys alone, the same for both children, which nodes
 # those are. One thread per leaf only (block b holds leaves b * B .. b * B + B - 1). Shared per block: B
 # exchange words, then B published counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the
 # "shared" operations go to the global arrays (threads run one after the other).
-LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "1") != "0"
+LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "0") != "0"
 _SMEM = f"""
 #define LW_B {BUILD_BLOCK}
 #define LW_PUB (4 * LW_B)
