@@ -15,6 +15,9 @@ to one, its root. So clusters of different meshes never merge.
 Each merge decides the SAH leaf collapse of its node, over two leaves only (a primitive or a collapsed
 node: collapse is monotone, so a node with an inner child stays inner and its cost never matters).
 
+Nodes whose range lies within one thread block's leaves can meet in shared memory instead (the block-local
+climb, LUXWARP_BVH_LOCAL below).
+
 hploc_layout: the climb writes each record's child boxes as it merges (it holds them in registers) and
 each node's child leaf sizes; one thread per created node then adds the child references of each node
 that stays inner (bvh_common.py layout): a child that is a primitive or a collapsed subtree becomes a
@@ -99,13 +102,15 @@ def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
 def acquire_fence(): ...
 
 
-# The block-local climb (LUXWARP_BVH_LOCAL=1; off by default until it has run on a GPU): an LBVH node whose whole range lies
-# within the leaves of one thread block is climbed by two threads of that block, so they publish their lists
-# and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope acquire (which
-# empties the SM's L1). node_in_block tells from the keys alone, the same for both children, which nodes
-# those are. One thread per leaf only (block b holds leaves b * B .. b * B + B - 1). Shared per block: B
-# exchange words, then B published counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the
-# "shared" operations go to the global arrays (threads run one after the other).
+# The block-local climb (LUXWARP_BVH_LOCAL=1; off by default until it has run on a GPU): an LBVH node whose
+# whole range lies within the leaves of one thread block is climbed by two threads of that block, so they
+# publish their lists and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope
+# acquire (which empties the SM's L1). node_in_block tells from the keys alone, the same for both children,
+# which nodes those are (97% of them for 200k random Morton keys and 256-thread blocks). One thread per leaf
+# only (block b holds leaves b * B .. b * B + B - 1). Shared per block: B exchange words, then B published
+# counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the "shared" operations go to the
+# global arrays (threads run one after the other); the climb counts merges that node_in_block let span more
+# than their block (counters[3]; bvh_tree.resolve_depth raises).
 LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "0") != "0"
 _SMEM = f"""
 #define LW_B {BUILD_BLOCK}
@@ -639,8 +644,9 @@ def hploc_build(
         q = int(0)
         for j in range(LIST):
             if (mask >> j) & 1 == 1:
-                list_store(local, smem, clist, base, lo_i + q, wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j])),
-                           wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j])))  # fmt: skip
+                e0 = wp.vec4(xa[j], ya[j], za[j], int_bits_as_float(ids[j]))
+                e1 = wp.vec4(xb[j], yb[j], zb[j], int_bits_as_float(meta[j]))
+                list_store(local, smem, clist, base, lo_i + q, e0, e1)
                 q += 1
         pub = wp.vec4i(q, 0, 0, 0)
         if ID_POOL == 1:  # and the free ids (q - 1 of them), compacted
