@@ -64,6 +64,11 @@ def climb_threads(n, device) -> int:
         return n
     return max(1, min(n, PERSIST_PER_SM * d.sm_count))
 
+# The build's counters: [0] record ids taken (LUXWARP_BVH_IDS=counter), [1] leaf slots taken (the layout
+# without the scan), [2] depth, [3] merges the block-local climb let span more than their block, [4] primitives
+# under the mesh roots the climb wrote (n unless a climb was lost; bvh_tree.resolve_depth checks [3] and [4]).
+COUNTERS = 5
+
 # How a climbing thread publishes its list and takes its sibling's (LUXWARP_BVH_FENCE, experiments):
 # "sc": __threadfence() before and after the exchange; "acqrel": fence.acq_rel.gpu before and after;
 # "atom": the exchange itself is atom.acq_rel.gpu, no separate fence (both need sm_70 or later). Each is
@@ -110,8 +115,12 @@ def acquire_fence(): ...
 # only (block b holds leaves b * B .. b * B + B - 1). Shared per block: B exchange words, then B published
 # counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the "shared" operations go to the
 # global arrays (threads run one after the other); the climb counts merges that node_in_block let span more
-# than their block (counters[3]; bvh_tree.resolve_depth raises).
+# than their block (counters[3]) and the primitives under the roots it wrote (counters[4], n unless two
+# siblings missed each other); bvh_tree.resolve_depth raises if either is off.
 LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "0") != "0"
+if LOCAL_ON and (BUILD_BLOCK % 32 != 0 or not 32 <= BUILD_BLOCK <= 512):
+    # int4 alignment in shared memory, 48 KB of static shared memory, 128 registers x threads per SM
+    raise ValueError(f"LUXWARP_BVH_BLOCK={BUILD_BLOCK}: the block-local climb needs a multiple of 32 up to 512")
 _SMEM = f"""
 #define LW_B {BUILD_BLOCK}
 #define LW_PUB (4 * LW_B)
@@ -623,6 +632,7 @@ def hploc_build(
             if write_need == 1:
                 need[n - 1 + s] = wp.where(root_meta < LEAF_META, root_meta, 0)
             wp.atomic_max(counters, 2, (root_meta >> 4) + 1)
+            wp.atomic_add(counters, 4, hi_i - lo_i + 1)  # the primitives under roots: n if every climb met up
             if ID_POOL == 1 and hi_i < n - 1:  # the split above this mesh's last leaf: an id no merge takes
                 node_info[hi_i] = wp.vec4i(0, 0, UNUSED_RECORD, 0)
             start = 1
@@ -676,6 +686,8 @@ def hploc_build(
             lo_i = prev - 1
         if local == 1 and (lo_i < base or hi_i >= end):
             wp.atomic_add(counters, 3, 1)  # node_in_block was wrong (resolve_depth raises; the CPU's check)
+            start = 1  # (no loads outside the block's shared lists)
+            continue
         # the merged range [lo_i, hi_i] splits after parent: its segment test and both lists, loaded together
         # (entries past a list's count are loaded too, within the array or block, and masked off)
         root = is_segment_range(keys, n, lo_i, hi_i, seg_shift)
@@ -724,7 +736,7 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
     if t < n_seg:
         roots_raw[t] = -1
         empty_segment_box(t, seg_clo, seg_chi, seg_blo, seg_bhi)
-    if t < 4:
+    if t < COUNTERS:
         counters[t] = 0
 
 

@@ -123,8 +123,9 @@ def resolve_depth(tree) -> int:
     if tree.pending is not None:
         counters = tree.pending.numpy()
         tree.pending = None
-        if counters[3] != 0:  # (the block-local climb's own check: bvh_hploc.node_in_block)
-            raise RuntimeError(f"hploc: {counters[3]} block-local merges spanned more than their block")
+        if counters[3] != 0 or counters[4] != tree.n_prims:  # (bvh_hploc.COUNTERS: the climb's own checks)
+            raise RuntimeError(f"hploc build failed: {counters[3]} block-local merges spanned more than their block, "
+                               f"{counters[4]} of {tree.n_prims} primitives reached a mesh root")
         tree.depth = int(counters[2])
     return tree.depth
 
@@ -335,7 +336,7 @@ def _start_hploc(n, n_seg, seg_box, device):
     """hploc's zeroed state, queued first (the launch also empties the segment boxes): (other, counters,
     roots_raw, use_offsets, need, offsets)."""
     m = n - 1
-    counters = scratch("hploc_counters", 4, wp.int32, device)
+    counters = scratch("hploc_counters", bvh_hploc.COUNTERS, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
     roots_raw = scratch("hploc_roots", n_seg, wp.int32, device)
     use_offsets = int(n > SCAN_LAYOUT_ABOVE)
@@ -343,7 +344,7 @@ def _start_hploc(n, n_seg, seg_box, device):
     if use_offsets:
         need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
         offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-    launch(bvh_hploc.hploc_init, max(m + n_seg, 4), [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box],
+    launch(bvh_hploc.hploc_init, max(m + n_seg, bvh_hploc.COUNTERS), [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box],
            device)  # fmt: skip
     return other, counters, roots_raw, use_offsets, need, offsets
 

@@ -513,6 +513,29 @@ def test_hploc_block_local_climb(device, monkeypatch, local):
     test_copies_of_one_triangle(device)
 
 
+@pytest.mark.parametrize("local", [False, True])
+def test_hploc_build_checks_its_climb(device, monkeypatch, local):
+    """The climb counts the primitives under the roots it writes (n unless two siblings missed each other)
+    and block-local merges that spanned more than their block (none): bvh_tree.resolve_depth raises if
+    either is off, instead of returning a tree with a lost subtree."""
+    from luxwarp.kernels import bvh_tree
+
+    monkeypatch.setattr(bvh_hploc, "LOCAL_ON", local)
+    counts = [700, 1, 0, 77, 2000]
+    seg, lo, hi = mesh_boxes(counts, 6)
+    args = [wp.array(a, dtype=t, device=device) for a, t in ((lo, wp.vec3), (hi, wp.vec3), (seg, wp.int32))]
+    tree = build_tree(*args, len(counts), device, method="hploc", defer_depth=True)
+    counters = tree.pending.numpy()
+    assert counters[3] == 0 and counters[4] == len(seg)
+    assert bvh_tree.resolve_depth(tree) == counters[2] > 1
+    for k, value in ((4, len(seg) - 1), (3, 1)):
+        bad = counters.copy()
+        bad[k] = value
+        tree.pending = wp.array(bad, dtype=wp.int32, device=device)
+        with pytest.raises(RuntimeError, match="hploc build failed"):
+            bvh_tree.resolve_depth(tree)
+
+
 @pytest.mark.parametrize("method", ["hploc", "ploc", "lbvh"])
 def test_tree_invariants_in_build_order(device, monkeypatch, method):
     """The trees as CUDA keeps them (no depth-first relabel): the same invariants."""
