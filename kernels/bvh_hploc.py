@@ -740,6 +740,12 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
         counters[t] = 0
 
 
+# Records no node uses (two in three ids: collapsed merges, splits between meshes) are zero-filled, though
+# nothing reads them (traversal, statistics and the depth-first relabel all walk from the roots):
+# LUXWARP_BVH_ZERO=0 leaves them as allocated (experiments: 64 B of writes per id, 42 MB at 1M triangles).
+ZERO_UNUSED = wp.constant(0 if os.environ.get("LUXWARP_BVH_ZERO", "1") == "0" else 1)
+
+
 @wp.func
 def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.int32),
                 counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
@@ -787,8 +793,9 @@ def hploc_layout(
         roots[t - (n - 1)] = ref
         return
     if is_record(t, node_info, counters) == 0:
-        for r in range(4):
-            nodes[4 * t + r] = wp.vec4(0.0)
+        if ZERO_UNUSED == 1:
+            for r in range(4):
+                nodes[4 * t + r] = wp.vec4(0.0)
         return
     info = node_info[t]
     s0 = info[3] & 15
