@@ -746,6 +746,25 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
 ZERO_UNUSED = wp.constant(0 if os.environ.get("LUXWARP_BVH_ZERO", "1") == "0" else 1)
 
 
+# LUXWARP_BVH_SPLIT=1 (experiments): two layout threads per record, one per child, so that a record with two
+# leaf children walks and gathers them in parallel (the per-record thread does one after the other: a chain
+# of dependent loads per leaf); each writes its half of the record's references.
+LAYOUT_SPLIT = os.environ.get("LUXWARP_BVH_SPLIT", "0") == "1"
+
+
+@wp.func_native("""
+union { int i; float f; } u;
+u.i = ref;
+float* f = (float*)(a.data + row);
+f[c] = u.f;
+f[c + 2] = 0.0f;
+""")
+def put_ref_half(a: wp.array(dtype=wp.vec4), row: int, c: int, ref: int):
+    """Component c of a[row] to the bits of ref, component c + 2 to zero (one child's half of a record's
+    reference row)."""
+    ...
+
+
 @wp.func
 def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.int32),
                 counters: wp.array(dtype=wp.int32)) -> int:  # fmt: skip
@@ -775,11 +794,19 @@ def hploc_layout(
     seg_first: wp.array(dtype=wp.int32),
     tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
+    split: int,  # 1: threads 2t and 2t + 1 take record t's children 0 and 1 (LAYOUT_SPLIT), then the roots
 ):
     """Threads 0 .. n - 2: the child references of record t (inner node n + t, if created and not
     collapsed; others are zeroed) and the slots of its leaf children; threads n - 1 ..: the root of
-    segment t - (n - 1)."""
+    segment t - (n - 1). With split, twice as many record threads, one per child."""
     t = wp.tid()
+    c = int(0)  # the child a split thread takes
+    if split == 1:
+        if t >= 2 * (n - 1):
+            t -= n - 1
+        else:
+            c = t & 1
+            t = t >> 1
     if t >= n - 1:
         c = roots_raw[t - (n - 1)]
         ref = int(-1)
@@ -795,11 +822,24 @@ def hploc_layout(
     if is_record(t, node_info, counters) == 0:
         if ZERO_UNUSED == 1:
             for r in range(4):
-                nodes[4 * t + r] = wp.vec4(0.0)
+                if split == 0 or r >> 1 == c:
+                    nodes[4 * t + r] = wp.vec4(0.0)
         return
     info = node_info[t]
     s0 = info[3] & 15
     s1 = info[3] >> 4
+    if split == 1:
+        size = wp.where(c == 0, s0, s1)
+        first = int(0)
+        if size > 0:
+            if use_offsets == 1:
+                first = offsets[t] + wp.where(c == 0, 0, s0)
+            else:
+                first = wp.atomic_add(counters, 1, size)  # (each leaf's slots are consecutive; the two need not be)
+        e = cluster_ref(info[c], n, size, first, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                        tri_verts, tri_prim)
+        put_ref_half(nodes, 4 * t + 3, c, e)
+        return
     slot = int(0)
     if s0 + s1 > 0:
         slot = layout_slot(t, s0 + s1, use_offsets, offsets, counters)

@@ -513,6 +513,18 @@ def test_hploc_block_local_climb(device, monkeypatch, local):
     test_copies_of_one_triangle(device)
 
 
+@pytest.mark.parametrize("scan", [False, True])
+def test_hploc_layout_split_by_child(device, monkeypatch, scan):
+    """LUXWARP_BVH_SPLIT: one layout thread per child of a record instead of one per record; the slots
+    from the scan or from the atomic counter (where a record's two leaves need not be adjacent), the same
+    invariants, leaves, SAH and gathered triangles."""
+    monkeypatch.setattr(bvh_hploc, "LAYOUT_SPLIT", True)
+    test_hploc_scan_layout(device, monkeypatch)
+    for n_meshes in (1, 3):
+        test_slots_hold_their_triangles(device, monkeypatch, "hploc", scan, False, n_meshes)
+    test_tree_invariants_in_build_order(device, monkeypatch, "hploc")
+
+
 @pytest.mark.parametrize("local", [False, True])
 def test_hploc_build_checks_its_climb(device, monkeypatch, local):
     """The climb counts the primitives under the roots it writes (n unless two siblings missed each other)
