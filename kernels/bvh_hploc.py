@@ -775,6 +775,27 @@ def layout_slot(t: int, size: int, use_offsets: int, offsets: wp.array(dtype=wp.
     return wp.atomic_add(counters, 1, size)
 
 
+@wp.func
+def layout_root(t: int, n: int, order: wp.array(dtype=wp.int32), node_info: wp.array(dtype=wp.vec4i),
+                roots_raw: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32), use_offsets: int,
+                offsets: wp.array(dtype=wp.int32), order_out: wp.array(dtype=wp.int32), roots: wp.array(dtype=wp.int32),
+                gather: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
+                seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32), tri_verts: wp.array(dtype=wp.vec4),
+                tri_prim: wp.array(dtype=wp.int32)):  # fmt: skip
+    """The layout's root thread t >= n - 1: the root reference of segment t - (n - 1) (and its slots, if the
+    whole mesh is one leaf)."""
+    c = roots_raw[t - (n - 1)]
+    ref = int(-1)
+    if c >= 0:
+        size = leaf_size(c, n, node_info)
+        slot = int(0)
+        if size > 0:
+            slot = layout_slot(t, size, use_offsets, offsets, counters)
+        ref = cluster_ref(c, n, size, slot, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                          tri_verts, tri_prim)
+    roots[t - (n - 1)] = ref
+
+
 @wp.kernel
 def hploc_layout(
     n: int,
@@ -794,52 +815,23 @@ def hploc_layout(
     seg_first: wp.array(dtype=wp.int32),
     tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
-    split: int,  # 1: threads 2t and 2t + 1 take record t's children 0 and 1 (LAYOUT_SPLIT), then the roots
 ):
     """Threads 0 .. n - 2: the child references of record t (inner node n + t, if created and not
     collapsed; others are zeroed) and the slots of its leaf children; threads n - 1 ..: the root of
-    segment t - (n - 1). With split, twice as many record threads, one per child."""
+    segment t - (n - 1)."""
     t = wp.tid()
-    c = int(0)  # the child a split thread takes
-    if split == 1:
-        if t >= 2 * (n - 1):
-            t -= n - 1
-        else:
-            c = t & 1
-            t = t >> 1
     if t >= n - 1:
-        c = roots_raw[t - (n - 1)]
-        ref = int(-1)
-        if c >= 0:
-            size = leaf_size(c, n, node_info)
-            slot = int(0)
-            if size > 0:
-                slot = layout_slot(t, size, use_offsets, offsets, counters)
-            ref = cluster_ref(c, n, size, slot, order, node_info, order_out, gather, points, indices, seg, seg_first,
-                              tri_verts, tri_prim)
-        roots[t - (n - 1)] = ref
+        layout_root(t, n, order, node_info, roots_raw, counters, use_offsets, offsets, order_out, roots, gather,
+                    points, indices, seg, seg_first, tri_verts, tri_prim)  # fmt: skip
         return
     if is_record(t, node_info, counters) == 0:
         if ZERO_UNUSED == 1:
             for r in range(4):
-                if split == 0 or r >> 1 == c:
-                    nodes[4 * t + r] = wp.vec4(0.0)
+                nodes[4 * t + r] = wp.vec4(0.0)
         return
     info = node_info[t]
     s0 = info[3] & 15
     s1 = info[3] >> 4
-    if split == 1:
-        size = wp.where(c == 0, s0, s1)
-        first = int(0)
-        if size > 0:
-            if use_offsets == 1:
-                first = offsets[t] + wp.where(c == 0, 0, s0)
-            else:
-                first = wp.atomic_add(counters, 1, size)  # (each leaf's slots are consecutive; the two need not be)
-        e = cluster_ref(info[c], n, size, first, order, node_info, order_out, gather, points, indices, seg, seg_first,
-                        tri_verts, tri_prim)
-        put_ref_half(nodes, 4 * t + 3, c, e)
-        return
     slot = int(0)
     if s0 + s1 > 0:
         slot = layout_slot(t, s0 + s1, use_offsets, offsets, counters)
@@ -848,3 +840,51 @@ def hploc_layout(
     e1 = cluster_ref(info[1], n, s1, slot + s0, order, node_info, order_out, gather, points, indices, seg, seg_first,
                      tri_verts, tri_prim)
     nodes[4 * t + 3] = wp.vec4(int_bits_as_float(e0), int_bits_as_float(e1), 0.0, 0.0)
+
+
+@wp.kernel
+def hploc_layout_split(
+    n: int,
+    order: wp.array(dtype=wp.int32),
+    node_info: wp.array(dtype=wp.vec4i),
+    roots_raw: wp.array(dtype=wp.int32),
+    counters: wp.array(dtype=wp.int32),
+    use_offsets: int,
+    offsets: wp.array(dtype=wp.int32),
+    nodes: wp.array(dtype=wp.vec4),
+    order_out: wp.array(dtype=wp.int32),
+    roots: wp.array(dtype=wp.int32),
+    gather: int,
+    points: wp.array(dtype=wp.vec3),
+    indices: wp.array(dtype=wp.int32),
+    seg: wp.array(dtype=wp.int32),
+    seg_first: wp.array(dtype=wp.int32),
+    tri_verts: wp.array(dtype=wp.vec4),
+    tri_prim: wp.array(dtype=wp.int32),
+):
+    """hploc_layout with two threads per record (LAYOUT_SPLIT): threads 2t and 2t + 1 take record t's children
+    0 and 1, then threads 2 (n - 1) .. the roots (same arguments)."""
+    t = wp.tid()
+    if t >= 2 * (n - 1):
+        layout_root(t - (n - 1), n, order, node_info, roots_raw, counters, use_offsets, offsets, order_out, roots,
+                    gather, points, indices, seg, seg_first, tri_verts, tri_prim)  # fmt: skip
+        return
+    c = t & 1
+    t = t >> 1
+    if is_record(t, node_info, counters) == 0:
+        if ZERO_UNUSED == 1:
+            nodes[4 * t + 2 * c] = wp.vec4(0.0)
+            nodes[4 * t + 2 * c + 1] = wp.vec4(0.0)
+        return
+    info = node_info[t]
+    s0 = info[3] & 15
+    size = wp.where(c == 0, s0, info[3] >> 4)
+    first = int(0)
+    if size > 0:
+        if use_offsets == 1:
+            first = offsets[t] + wp.where(c == 0, 0, s0)
+        else:
+            first = wp.atomic_add(counters, 1, size)  # (each leaf's slots are consecutive; the two need not be)
+    e = cluster_ref(info[c], n, size, first, order, node_info, order_out, gather, points, indices, seg, seg_first,
+                    tri_verts, tri_prim)
+    put_ref_half(nodes, 4 * t + 3, c, e)

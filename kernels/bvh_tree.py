@@ -380,10 +380,10 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, s
     else:  # (one mesh: each slot's triangle index is its primitive, order_out, written twice)
         tri_out = _gather_outputs(n, tri_gather[4], order_out, device)
         tri_gather = (*tri_gather[:4], *tri_out)
-    split = int(bvh_hploc.LAYOUT_SPLIT)
-    launch(bvh_hploc.hploc_layout, (1 + split) * m + n_seg, [n, order, node_info, roots_raw, counters, use_offsets,
-                                                             offsets, nodes, order_out, roots, do_gather, *tri_gather,
-                                                             split], device)  # fmt: skip
+    split = bvh_hploc.LAYOUT_SPLIT
+    launch(bvh_hploc.hploc_layout_split if split else bvh_hploc.hploc_layout, (1 + split) * m + n_seg,
+           [n, order, node_info, roots_raw, counters, use_offsets, offsets, nodes, order_out, roots, do_gather,
+            *tri_gather], device)  # fmt: skip
     tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters,
                 tri_verts=tri_out[0], tri_prim=tri_out[1])
     if not defer_depth or phases:
