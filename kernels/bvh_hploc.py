@@ -451,7 +451,9 @@ def lowest_set(mask: int) -> int:
     return r
 
 
-@wp.kernel(**BUILD_OPTIONS)
+# grid_stride=False: one work item per thread, so a block's threads run the body (and the block-local
+# climb's barrier) exactly once, whatever block count a launch might be capped at.
+@wp.kernel(grid_stride=False, **BUILD_OPTIONS)
 def hploc_build(
     keys: wp.array(dtype=wp.uint64),
     order: wp.array(dtype=wp.int32),
