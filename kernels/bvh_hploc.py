@@ -85,28 +85,6 @@ _EXCH_CODE = (
     if _FENCE == "atom" else "return atomicExch(a.data + i, v);")
 
 
-@wp.func_native(f"""
-#if defined(__CUDA_ARCH__)
-{_FENCE_CODE[0]}
-{_EXCH_CODE}
-#else
-int old = a.data[i]; a.data[i] = v; return old;
-#endif
-""")
-def publish_exchange(a: wp.array(dtype=wp.int32), i: int, v: int) -> int:
-    """Release this thread's published list, then atomically exchange a[i] with v (the CPU runs a launch's
-    threads one after the other)."""
-    ...
-
-
-@wp.func_native(f"""
-#if defined(__CUDA_ARCH__)
-{_FENCE_CODE[1]}
-#endif
-""")
-def acquire_fence(): ...
-
-
 # The block-local climb (LUXWARP_BVH_LOCAL=1; off by default until it has run on a GPU): an LBVH node whose
 # whole range lies within the leaves of one thread block is climbed by two threads of that block, so they
 # publish their lists and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope
@@ -210,25 +188,37 @@ def list_load(local: int, smem: wp.uint64, a: wp.array(dtype=wp.vec4), base: int
     ...
 
 
-@wp.func_native(_SMEM + """
+@wp.func_native(_SMEM + f"""
 #if defined(__CUDA_ARCH__)
-__threadfence_block();
-return atomicExch((int*)smem + (i - base), v);
+if (local) {{
+    __threadfence_block();
+    return atomicExch((int*)smem + (i - base), v);
+}}
+{_FENCE_CODE[0]}
+{_EXCH_CODE}
 #else
 int old = a.data[i]; a.data[i] = v; return old;
 #endif
 """)
-def local_exchange(smem: wp.uint64, a: wp.array(dtype=wp.int32), base: int, i: int, v: int) -> int:
-    """publish_exchange for a node within the block: a block-scope fence, then a shared-memory exchange."""
+def publish_exchange(local: int, smem: wp.uint64, a: wp.array(dtype=wp.int32), base: int, i: int, v: int) -> int:
+    """Release this thread's published list, then atomically exchange a[i] with v: in the block's shared
+    memory with a block-scope fence (local), else in a with LUXWARP_BVH_FENCE's (the CPU runs a launch's
+    threads one after the other)."""
     ...
 
 
-@wp.func_native("""
+@wp.func_native(f"""
 #if defined(__CUDA_ARCH__)
-__threadfence_block();
+if (local) {{
+    __threadfence_block();
+}} else {{
+    {_FENCE_CODE[1]}
+}}
 #endif
 """)
-def local_acquire(): ...
+def acquire_fence(local: int):
+    """The acquire after an exchange that found the sibling done (block scope for a local one)."""
+    ...
 
 
 @wp.func
@@ -670,18 +660,11 @@ def hploc_build(
                     f += 1
         pub_store(local, smem, clist_n, base, lo_i, pub)
         bound = wp.where(left == 1, lo_i + 1, hi_i + 1)
-        prev = int(0)
-        if local == 1:
-            prev = local_exchange(smem, other, base, parent, bound)
-        else:
-            prev = publish_exchange(other, parent, bound)
+        prev = publish_exchange(local, smem, other, base, parent, bound)
         if prev == 0:  # the sibling's climb is not done: it goes on from here
             start = 1
             continue
-        if local == 1:
-            local_acquire()
-        else:
-            acquire_fence()
+        acquire_fence(local)
         if left == 1:
             hi_i = prev - 1
         else:

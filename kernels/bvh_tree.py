@@ -344,8 +344,8 @@ def _start_hploc(n, n_seg, seg_box, device):
     if use_offsets:
         need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
         offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-    launch(bvh_hploc.hploc_init, max(m + n_seg, bvh_hploc.COUNTERS), [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box],
-           device)  # fmt: skip
+    launch(bvh_hploc.hploc_init, max(m + n_seg, bvh_hploc.COUNTERS),
+           [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box], device)
     return other, counters, roots_raw, use_offsets, need, offsets
 
 
