@@ -4,7 +4,7 @@ compile excluded), SAH cost, and Mrays/s for primary (pinhole camera), incoheren
 surface points) and shadow rays (surface points to a point light); luxwarp's hits are checked against
 wp.Mesh's while timing. "luxwarp" traces as the renderer does for this scene (one world mesh: Accel.flat, the
 single-level traversal); "luxwarp/general" with quadric and motion support compiled in,
-"luxwarp/triangles" with the two-level static-mesh traversal (scenes with ObjectInstances).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--json]
+"luxwarp/triangles" with the two-level static-mesh traversal (scenes with ObjectInstances).  Usage: python benchmarks/bvh.py [--device cpu|cuda] [--triangles N ...] [--build-only] [--json]
 """
 
 import argparse
@@ -215,6 +215,41 @@ def agreement(lux, ref):
     return out
 
 
+def bench_builds(n_tris, device, args):
+    """--build-only: luxwarp's build against wp.Mesh's (lbvh on CUDA, sah on the CPU), no rays. The builders
+    alternate build by build after a warm-up (a drifting clock treats both alike); best and median of
+    --build-repeats each."""
+    from luxwarp.accel import build_accel_from_device
+
+    pts, tris = make_mesh(n_tris)
+    ctor = "lbvh" if wp.get_device(device).is_cuda else "sah"
+    points = wp.array(pts, dtype=wp.vec3, device=device)
+    indices = wp.array(tris.reshape(-1), dtype=wp.int32, device=device)
+    builders = {"luxwarp": (lambda: build_accel_from_device(device, points, indices), lambda a: a.sah_cost(0)),
+                f"wp.Mesh/{ctor}": (lambda: wp.Mesh(points, indices, bvh_constructor=ctor), wp_mesh_sah)}
+    keep = {name: [] for name in builders}
+    times = {name: [] for name in builders}
+
+    def timed(name):
+        del keep[name][:-1]  # at most two builds of a builder alive; the older dropped before the clock starts
+        return best_time(lambda: keep[name].append(builders[name][0]()), device, 1)
+
+    spent = 0.0
+    while spent < WARM_UP_S or not all(keep.values()):
+        spent += sum(timed(name) for name in builders)
+    for _ in range(args.build_repeats):
+        for name in builders:
+            times[name].append(timed(name) * 1e3)
+    rows = []
+    for name, (_, sah_of) in builders.items():
+        t = np.array(times[name])
+        rows.append({"builder": name, "device": str(device), "triangles": int(len(tris)), "build_ms": float(t.min()),
+                     "build_ms_median": float(np.median(t)), "sah_cost": sah_of(keep[name][-1])})  # fmt: skip
+    ref = rows[1]
+    rows[0]["build_ratio_median"] = rows[0]["build_ms_median"] / ref["build_ms_median"]
+    return rows
+
+
 def bench_size(n_tris, device, args):
     from luxwarp.accel import build_accel_from_device
 
@@ -280,6 +315,9 @@ def main():
     ap.add_argument("--variants", nargs="*", default=[], help="extra luxwarp builds, each max_leaf:c_isect")
     ap.add_argument("--only-luxwarp", action="store_true", help="skip the wp.Mesh builders")
     ap.add_argument("--profile", action="store_true", help="print luxwarp's build phases (stderr)")
+    ap.add_argument("--build-only", action="store_true",
+                    help="builds only: luxwarp against wp.Mesh (lbvh on CUDA), best and median, no rays")
+    ap.add_argument("--build-repeats", type=int, default=15, help="with --build-only: timed builds per builder")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     wp.config.quiet = True
@@ -289,6 +327,16 @@ def main():
                                else [10_000, 100_000, 1_000_000])  # fmt: skip
     keys = ["builder", "device", "triangles", "build_ms", "sah_cost", "primary_mrays_s", "incoherent_mrays_s", "shadow_mrays_s"]
     for n in sizes:
+        if args.build_only:
+            for row in bench_builds(n, device, args):
+                if args.json:
+                    print(json.dumps(row), flush=True)
+                else:
+                    ratio = f"  median {row['build_ms_median']:.3f} ms" + (
+                        f"  ratio {row['build_ratio_median']:.3f}" if "build_ratio_median" in row else "")
+                    print(f"{row['builder']:13s} {row['device']:7s} {row['triangles']:>9d} tris  build {row['build_ms']:9.3f} ms"
+                          + ratio, flush=True)  # fmt: skip
+            continue
         for row in bench_size(n, device, args):
             row = {k: row[k] for k in keys} | {k: v for k, v in row.items() if k not in keys}
             if args.json:
