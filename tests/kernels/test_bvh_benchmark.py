@@ -38,3 +38,20 @@ def test_build_only_rows():
         ratio = ours["build_ms_median"] / theirs["build_ms_median"]
         assert abs(ours["build_ratio_median"] - ratio) < 1e-9
         assert ours["sah_cost"] < 1.2 * theirs["sah_cost"]  # a tree of about SAH-builder quality
+
+
+def test_variant_sweep():
+    """benchmarks/bvh_variants.py: one process per set of knobs, ratios against wp.Mesh and against the first
+    variant, a failing variant (a knob value the import rejects) reported by its error and left out of the
+    summary."""
+    script = BENCH.parent / "bvh_variants.py"
+    out = subprocess.run([sys.executable, str(script), "--device", "cpu", "--triangles", "3000", "--build-repeats", "2",
+                          "--variant", "default=", "--variant", "lbvh=LUXWARP_BVH_METHOD=lbvh", "--variant",
+                          "bad=LUXWARP_BVH_LOCAL=1,LUXWARP_BVH_BLOCK=7", "--json"], capture_output=True, text=True,
+                         timeout=600, check=True).stdout.splitlines()  # fmt: skip
+    rows = [json.loads(line) for line in out if line.startswith("{")]
+    assert [(r["variant"], r["env"]) for r in rows] == [("default", {}), ("lbvh", {"LUXWARP_BVH_METHOD": "lbvh"})]
+    assert rows[0]["vs_baseline"] == 1.0 and rows[1]["vs_baseline"] > 0 and min(r["vs_wp"] for r in rows) > 0
+    notes = [line for line in out if line.startswith("#")]
+    assert "bad: failed" in notes[0] and "multiple of 32" in notes[0]
+    assert sorted(line.split()[1] for line in notes[1:]) == ["default", "lbvh"]
