@@ -245,8 +245,7 @@ def bench_builds(n_tris, device, args):
         t = np.array(times[name])
         rows.append({"builder": name, "device": str(device), "triangles": int(len(tris)), "build_ms": float(t.min()),
                      "build_ms_median": float(np.median(t)), "sah_cost": sah_of(keep[name][-1])})  # fmt: skip
-    ref = rows[1]
-    rows[0]["build_ratio_median"] = rows[0]["build_ms_median"] / ref["build_ms_median"]
+    rows[0]["build_ratio_median"] = rows[0]["build_ms_median"] / rows[1]["build_ms_median"]
     return rows
 
 
@@ -332,10 +331,10 @@ def main():
                 if args.json:
                     print(json.dumps(row), flush=True)
                 else:
-                    ratio = f"  median {row['build_ms_median']:.3f} ms" + (
+                    tail = f"  median {row['build_ms_median']:.3f} ms" + (
                         f"  ratio {row['build_ratio_median']:.3f}" if "build_ratio_median" in row else "")
                     print(f"{row['builder']:13s} {row['device']:7s} {row['triangles']:>9d} tris  build {row['build_ms']:9.3f} ms"
-                          + ratio, flush=True)  # fmt: skip
+                          + tail, flush=True)  # fmt: skip
             continue
         for row in bench_size(n, device, args):
             row = {k: row[k] for k in keys} | {k: v for k, v in row.items() if k not in keys}

@@ -865,11 +865,10 @@ def hploc_layout_split(
     s0 = info[3] & 15
     size = wp.where(c == 0, s0, info[3] >> 4)
     first = int(0)
-    if size > 0:
-        if use_offsets == 1:
-            first = offsets[t] + wp.where(c == 0, 0, s0)
-        else:
-            first = wp.atomic_add(counters, 1, size)  # (each leaf's slots are consecutive; the two need not be)
+    if size > 0:  # (from the counter each leaf's slots are consecutive; the two leaves need not be)
+        first = layout_slot(t, size, use_offsets, offsets, counters)
+        if use_offsets == 1 and c == 1:  # the scan gives the record's first slot: child 1's follow child 0's
+            first += s0
     e = cluster_ref(info[c], n, size, first, order, node_info, order_out, gather, points, indices, seg, seg_first,
                     tri_verts, tri_prim)
     put_ref_half(nodes, 4 * t + 3, c, e)
