@@ -14,16 +14,15 @@ import subprocess
 import sys
 
 BVH = pathlib.Path(__file__).resolve().parent / "bvh.py"
-# the experiment knobs still off by default (README, benchmarks row), alone and together
+# the experiment knobs still off by default (README, benchmarks row), and the former defaults
 DEFAULT_VARIANTS = [
     "default=",
-    "local=LUXWARP_BVH_LOCAL=1",
-    "local+zero0=LUXWARP_BVH_LOCAL=1,LUXWARP_BVH_ZERO=0",
-    "local+split=LUXWARP_BVH_LOCAL=1,LUXWARP_BVH_SPLIT=1",
-    "local+zero0+split=LUXWARP_BVH_LOCAL=1,LUXWARP_BVH_ZERO=0,LUXWARP_BVH_SPLIT=1",
-    "local+block512=LUXWARP_BVH_LOCAL=1,LUXWARP_BVH_BLOCK=512",
-    "zero0=LUXWARP_BVH_ZERO=0",
     "split=LUXWARP_BVH_SPLIT=1",
+    "block256=LUXWARP_BVH_BLOCK=256",
+    "block64=LUXWARP_BVH_BLOCK=64",
+    "fused=LUXWARP_BVH_FUSE_MAX=2147483647",
+    # the defaults before session 13: the global climb in 256-thread blocks, zeroed records, fused gather
+    "old=LUXWARP_BVH_LOCAL=0,LUXWARP_BVH_ZERO=1,LUXWARP_BVH_BLOCK=256,LUXWARP_BVH_FUSE_MAX=2147483647",
 ]
 
 

@@ -14,6 +14,8 @@ wp.set_module_options({"enable_backward": False})
 
 REDUCE_CHUNK = 256  # primitives per warp in the segment-bounds reduction (few atomics)
 REDUCE_PER_LANE = wp.constant(REDUCE_CHUNK // 32)
+chunk_tris = wp.types.matrix(shape=(REDUCE_CHUNK // 32, 3), dtype=wp.int32)  # a lane's triangles' vertex indices
+chunk_boxes = wp.types.matrix(shape=(REDUCE_CHUNK // 32, 3), dtype=float)  # a lane's box corners, one per row
 
 
 @wp.func
@@ -92,22 +94,34 @@ def reduce_segment_bounds(
         chi = wp.vec3(-3.0e38)
         blo = wp.vec3(3.0e38)
         bhi = wp.vec3(-3.0e38)
-        for j in range(REDUCE_PER_LANE):  # unrolled
+        # three unrolled passes: every load of the chunk is issued before the first store to lower / upper,
+        # which the compiler must otherwise order after it (the arrays may alias), one round trip per step
+        tri = chunk_tris()
+        box_lo = chunk_boxes()
+        box_hi = chunk_boxes()
+        if from_triangles == 1:
+            for j in range(REDUCE_PER_LANE):
+                i = wp.min(first + 32 * j + lane, last)  # (past the end: the last primitive again, not stored)
+                tri[j] = wp.vec3i(indices[3 * i + 0], indices[3 * i + 1], indices[3 * i + 2])
+        for j in range(REDUCE_PER_LANE):
+            i = wp.min(first + 32 * j + lane, last)
+            if from_triangles == 1:
+                a = points[tri[j, 0]]
+                b = points[tri[j, 1]]
+                c = points[tri[j, 2]]
+                box_lo[j] = wp.min(wp.min(a, b), c)
+                box_hi[j] = wp.max(wp.max(a, b), c)
+            else:
+                box_lo[j] = lower[i]
+                box_hi[j] = upper[i]
+        for j in range(REDUCE_PER_LANE):
             i = first + 32 * j + lane
             if i <= last:
-                lo = wp.vec3()
-                hi = wp.vec3()
+                lo = box_lo[j]
+                hi = box_hi[j]
                 if from_triangles == 1:
-                    a = points[indices[3 * i + 0]]
-                    b = points[indices[3 * i + 1]]
-                    c = points[indices[3 * i + 2]]
-                    lo = wp.min(wp.min(a, b), c)
-                    hi = wp.max(wp.max(a, b), c)
                     lower[i] = lo
                     upper[i] = hi
-                else:
-                    lo = lower[i]
-                    hi = upper[i]
                 cen = 0.5 * (lo + hi)
                 if uniform == 1:
                     clo = wp.min(clo, cen)

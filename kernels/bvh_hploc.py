@@ -49,7 +49,11 @@ wp.set_module_options({"enable_backward": False})
 # for this one (both keep 4,2, uncapped), and was removed.
 _MAXREG = os.environ.get("LUXWARP_BVH_MAXREG")
 BUILD_OPTIONS = {"cuda_max_registers": int(_MAXREG) if _MAXREG else 128}
-BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "256"))  # threads per block of the climb
+# threads per block of the climb: a block keeps its registers until its last thread's climb ends, and most
+# stop at their first node, so smaller blocks free them sooner (H100, session 13, block-local climb, against
+# 256 in the same sweeps: 1.00 / 0.99 / 0.975 / 0.975 at 10k / 100k / 1M / 5.8M triangles; 64: 0.97 / 1.01 /
+# 0.99 / 0.98; 512: 1.03 / 1.09 / 1.07 / 1.07)
+BUILD_BLOCK = int(os.environ.get("LUXWARP_BVH_BLOCK", "128"))
 # LUXWARP_BVH_PERSIST=N (experiments): launch N climb threads per SM on CUDA, each taking leaf after leaf
 # (its next as soon as a climb stops), instead of one thread per leaf (0); hploc_build's stride. Slower on an
 # H100 (session 10, ms at 1M / 5.8M: 512 per SM 2.46 / 14.1, 384 per SM at 168 registers and 128-thread
@@ -85,7 +89,7 @@ _EXCH_CODE = (
     if _FENCE == "atom" else "return atomicExch(a.data + i, v);")
 
 
-# The block-local climb (LUXWARP_BVH_LOCAL=1; off by default until it has run on a GPU): an LBVH node whose
+# The block-local climb (default; LUXWARP_BVH_LOCAL=0 turns it off): an LBVH node whose
 # whole range lies within the leaves of one thread block is climbed by two threads of that block, so they
 # publish their lists and meet in shared memory, with block-scope fences: no round trip to L2, no GPU-scope
 # acquire (which empties the SM's L1). node_in_block tells from the keys alone, the same for both children,
@@ -94,8 +98,10 @@ _EXCH_CODE = (
 # counts (int4), then 2B list entries (float4): 52 B bytes. On the CPU the "shared" operations go to the
 # global arrays (threads run one after the other); the climb counts merges that node_in_block let span more
 # than their block (counters[3]) and the primitives under the roots it wrote (counters[4], n unless two
-# siblings missed each other); bvh_tree.resolve_depth raises if either is off.
-LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "0") != "0"
+# siblings missed each other); bvh_tree.resolve_depth raises if either is off. H100, session 13 (build-only
+# medians, 10k / 100k / 1M / 5.8M triangles, against the global climb in the same sweep): 1.01 / 0.97 / 0.97 /
+# 0.96 alone, 1.09 / 0.975 / 0.95 / 0.93 with unused records left unwritten (ZERO_UNUSED; 10k is host-bound).
+LOCAL_ON = os.environ.get("LUXWARP_BVH_LOCAL", "1") != "0"
 if LOCAL_ON and (BUILD_BLOCK % 32 != 0 or not 32 <= BUILD_BLOCK <= 512):
     # int4 alignment in shared memory, 48 KB of static shared memory, 128 registers x threads per SM
     raise ValueError(f"LUXWARP_BVH_BLOCK={BUILD_BLOCK}: the block-local climb needs a multiple of 32 up to 512")
@@ -725,10 +731,11 @@ def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp
         counters[t] = 0
 
 
-# Records no node uses (two in three ids: collapsed merges, splits between meshes) are zero-filled, though
-# nothing reads them (traversal, statistics and the depth-first relabel all walk from the roots):
-# LUXWARP_BVH_ZERO=0 leaves them as allocated (experiments: 64 B of writes per id, 42 MB at 1M triangles).
-ZERO_UNUSED = wp.constant(0 if os.environ.get("LUXWARP_BVH_ZERO", "1") == "0" else 1)
+# Records no node uses (two in three ids: collapsed merges, splits between meshes) are left as allocated:
+# nothing reads them (traversal, statistics and the depth-first relabel all walk from the roots), and zeroing
+# them cost 64 B of writes per id (42 MB at 1M triangles; H100, session 13: 3% of the build at 1M / 5.8M).
+# LUXWARP_BVH_ZERO=1 zero-fills them (comparisons, debugging).
+ZERO_UNUSED = wp.constant(1 if os.environ.get("LUXWARP_BVH_ZERO", "0") == "1" else 0)
 
 
 # LUXWARP_BVH_SPLIT=1 (experiments): two layout threads per record, one per child, so that a record with two

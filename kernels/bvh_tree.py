@@ -24,6 +24,12 @@ SYNC_EVERY = 4  # PLOC rounds between host read-backs of the cluster count (roun
 # took 0.32 / 1.9 / 6.7 ms at 1M / 5.8M / 20M triangles with the counter, session 6; 0.04 at 100k, where
 # the scan's launches and allocations cost more host time than the counter costs)
 SCAN_LAYOUT_ABOVE = 262144
+# hploc builds up to this many primitives gather the triangles in the layout pass (a thread per record writes
+# its leaves' triangles: one launch less, scattered stores); larger ones in a pass of their own, a thread per
+# slot (coalesced stores). H100, session 13, 128-thread climb blocks, two sweeps: 1M / 5.8M triangles built
+# in 0.99 / 0.975 and 1.01 / 0.97 of the fused build's time (below the limit the build is host bound and
+# fused). LUXWARP_BVH_FUSE_MAX=N for experiments.
+FUSE_GATHER_MAX = int(os.environ.get("LUXWARP_BVH_FUSE_MAX", str(SCAN_LAYOUT_ABOVE)))
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 # CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
 # LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only), =0 none
@@ -154,14 +160,17 @@ class _Phases:
 
 def _morton_bits(n_seg, n):
     """Bits per axis: a grid about 16 cells finer per axis than n primitives spread evenly would need
-    (10 to 21; fewer sorted bits = fewer radix passes), within the 63 bits the segment id leaves."""
+    (8 to 21; fewer sorted bits = fewer radix passes), within the 63 bits the segment id leaves."""
     seg_bits = max(0, (n_seg - 1).bit_length())
-    want = max(10, min(21, -(-max(int(n), 1).bit_length() // 3) + 4))
+    want = max(8, min(21, -(-max(int(n), 1).bit_length() // 3) + 4))
     # the radix sort takes 8 bits a pass: up to 2 bits per axis less where that saves a pass (H100, session
     # 7: 1M / 5.8M keys of 33 / 36 bits sort in 0.177 / 0.634 ms, of 30 bits in 0.134 / 0.473; SAH of the
-    # benchmark mesh unchanged: 4.454 / 4.653 with 11 / 12 bits, 4.453 / 4.656 with 10)
+    # benchmark mesh unchanged: 4.454 / 4.653 with 11 / 12 bits, 4.453 / 4.656 with 10). Session 13: 8 bits
+    # instead of 10 at least (10k and 100k triangles sort 24 bits in 3 passes, not 30 in 4; H100 ncu: a pass of
+    # 10k keys takes 12.5 us): SAH of the benchmark mesh 3.8788 / 4.1870 against 3.8795 / 4.1859 at 10k / 100k,
+    # summed over the meshes of five real scenes (22k-134k triangles, 1-20 meshes) within -0.1 .. +0.2%.
     fewer = (8 * ((3 * want + seg_bits - 1) // 8) - seg_bits) // 3
-    if fewer >= max(10, want - 2):
+    if fewer >= max(8, want - 2):
         want = fewer
     bits = min(want, (63 - seg_bits) // 3)
     if bits < 4:
@@ -226,7 +235,8 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     tree = None
     if method in ("hploc", "ploc") and n > 1:
         if method == "hploc":
-            fuse = gather is not None and not depth_first  # (the relabel moves the slots: gathered after it)
+            # (the relabel moves the slots: gathered after it)
+            fuse = gather is not None and not depth_first and n <= FUSE_GATHER_MAX
             tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None  # (.., seg_first, one_mesh)
             tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, hploc_state, phases,
                                tri_gather, defer_depth)  # fmt: skip
