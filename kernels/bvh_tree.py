@@ -36,7 +36,12 @@ TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one blo
 CPU_DEPTH_FIRST = True
 
 
-SCRATCH_LIMIT = 1 << 18  # builds up to this many primitives keep their scratch arrays (~100 B each) for the next build
+# scratch arrays of up to this many elements stay allocated for the next build of the same size (~125 B per
+# primitive; keys and order hold 2 per primitive). Above 2^18 a million-triangle CUDA build allocated ten arrays
+# before its climb could start, host time the GPU waited for (H100, session 13: the build's kernels took 1.12 ms
+# back to back, one build alone 1.40). Up to 2^22 at most ~250 MB stay held per device and thread.
+# LUXWARP_BVH_SCRATCH_MAX=N for experiments.
+SCRATCH_LIMIT = int(os.environ.get("LUXWARP_BVH_SCRATCH_MAX", str(1 << 22)))
 # launches whose changed arrays are bigger than this are not recorded (a record keeps its last arguments alive).
 # In bytes, not elements: the limit was SCRATCH_LIMIT elements, which sent three launches of the 100k-triangle
 # CUDA build (reduce_segment_bounds, the climb and the layout: nodes has 4 vec4 per record, 400k elements but
@@ -61,14 +66,18 @@ def scratch(name, n, dtype, device, zero=False):
 
 
 def constant_zeros(n, device):
-    """n int32 zeros, shared by small builds that only read them (the one-mesh segment ids)."""
+    """n int32 zeros, shared by builds that only read them (the one-mesh segment ids): a view of one array
+    per device, the largest asked for so far, and the same view object while n stays the same."""
     if n > SCRATCH_LIMIT:
         return wp.zeros(n, dtype=wp.int32, device=device)
-    key = ("zeros", str(device), n)
-    a = _SCRATCH.get(key)
-    if a is None:
-        a = _SCRATCH[key] = wp.zeros(n, dtype=wp.int32, device=device)
-    return a
+    key = ("zeros", str(device))
+    base, view = _SCRATCH.get(key, (None, None))
+    if base is None or base.shape[0] < n:
+        base = view = wp.zeros(n, dtype=wp.int32, device=device)
+    elif view.shape[0] != n:
+        view = base if base.shape[0] == n else base[:n]
+    _SCRATCH[key] = (base, view)
+    return view
 
 
 _SCRATCH = {}
@@ -124,10 +133,24 @@ class Tree:
     pending: wp.array | None = None  # hploc's counters while depth is not read back yet (resolve_depth)
 
 
+def _read_back(a):
+    """A small device array's values on the host: through a pinned buffer kept per device and size (one
+    asynchronous copy and a wait for the stream, instead of a new host array and a staged copy)."""
+    if a.device.is_cpu:
+        return a.numpy()
+    key = ("pinned", str(a.device), a.shape[0], a.dtype)
+    host = _SCRATCH.get(key)
+    if host is None:
+        host = _SCRATCH[key] = wp.empty(a.shape[0], dtype=a.dtype, device="cpu", pinned=True)
+    wp.copy(host, a)
+    wp.synchronize_stream(wp.get_stream(a.device))
+    return host.numpy().copy()
+
+
 def resolve_depth(tree) -> int:
     """The tree's depth, read back now if build_tree deferred it (one synchronisation)."""
     if tree.pending is not None:
-        counters = tree.pending.numpy()
+        counters = _read_back(tree.pending)
         tree.pending = None
         if counters[3] != 0 or counters[4] != tree.n_prims:  # (bvh_hploc.COUNTERS: the climb's own checks)
             raise RuntimeError(f"hploc build failed: {counters[3]} block-local merges spanned more than their block, "
@@ -352,8 +375,8 @@ def _start_hploc(n, n_seg, seg_box, device):
     use_offsets = int(n > SCAN_LAYOUT_ABOVE)
     need = offsets = counters  # (unread)
     if use_offsets:
-        need = wp.empty(m + n_seg, dtype=wp.int32, device=device)
-        offsets = wp.empty(m + n_seg, dtype=wp.int32, device=device)
+        need = scratch("hploc_need", m + n_seg, wp.int32, device)
+        offsets = scratch("hploc_offsets", m + n_seg, wp.int32, device)
     launch(bvh_hploc.hploc_init, max(m + n_seg, bvh_hploc.COUNTERS),
            [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box], device)
     return other, counters, roots_raw, use_offsets, need, offsets
