@@ -94,8 +94,9 @@ def reduce_segment_bounds(
         chi = wp.vec3(-3.0e38)
         blo = wp.vec3(3.0e38)
         bhi = wp.vec3(-3.0e38)
-        # three unrolled passes: every load of the chunk is issued before the first store to lower / upper,
-        # which the compiler must otherwise order after it (the arrays may alias), one round trip per step
+        # three unrolled passes, so that every load of the lane's primitives is issued before its first store
+        # to lower / upper: the arrays may alias, so a store keeps the next primitive's loads behind it (one
+        # memory round trip per primitive instead of two per lane)
         tri = chunk_tris()
         box_lo = chunk_boxes()
         box_hi = chunk_boxes()
