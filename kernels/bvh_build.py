@@ -175,6 +175,7 @@ def compute_morton_codes(
     seg_clo: wp.array(dtype=wp.vec3),
     seg_chi: wp.array(dtype=wp.vec3),
     bits: int,
+    offset: int,  # where primitive i's key goes: keys[offset + i] (n for rank_sort_pairs' input half, else 0)
     keys: wp.array(dtype=wp.uint64),
     values: wp.array(dtype=wp.int32),
 ):
@@ -189,8 +190,41 @@ def compute_morton_codes(
     qy = quantize(cen[1], lo[1], hi[1], scale)
     qz = quantize(cen[2], lo[2], hi[2], scale)
     code = (expand_bits21(qx) << wp.uint64(2)) | (expand_bits21(qy) << wp.uint64(1)) | expand_bits21(qz)
-    keys[i] = (wp.uint64(s) << wp.uint64(3 * bits)) | code
-    values[i] = i
+    keys[offset + i] = (wp.uint64(s) << wp.uint64(3 * bits)) | code
+    values[offset + i] = i
+
+
+@wp.func_native(
+    """
+#if defined(__CUDA_ARCH__)
+for (int o = 16; o > 0; o >>= 1) x += __shfl_xor_sync(0xffffffffu, x, o);
+#endif
+return x;
+"""
+)
+def warp_sum(x: int) -> int: ...  # over a CUDA warp's 32 lanes; on the CPU each thread is its own "warp"
+
+
+@wp.kernel
+def rank_sort_pairs(keys: wp.array(dtype=wp.uint64), values: wp.array(dtype=wp.int32), n: int, lanes: int):
+    """Stable sort of keys[n:2n] (values[n:2n] alongside) into keys[0:n] / values[0:n] in one launch: each
+    key goes to the slot given by the number of keys before it (smaller, or equal and earlier), counted by
+    lanes threads per key (a CUDA warp, summed with shuffles; 1 on the CPU). n^2 comparisons, for small n,
+    where the radix sort's six launches cost more host time than this costs GPU time."""
+    t = wp.tid()
+    i = t / lanes
+    lane = t - i * lanes
+    ki = keys[n + i]
+    c = int(0)
+    j = lane
+    while j < n:
+        kj = keys[n + j]
+        c += wp.where(kj < ki, 1, 0) + wp.where(kj == ki and j < i, 1, 0)
+        j += lanes
+    c = warp_sum(c)
+    if lane == 0:
+        keys[c] = ki
+        values[c] = values[n + i]
 
 
 @wp.func

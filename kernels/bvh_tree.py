@@ -30,6 +30,13 @@ SCAN_LAYOUT_ABOVE = 262144
 # in 0.99 / 0.975 and 1.01 / 0.97 of the fused build's time (below the limit the build is host bound and
 # fused). LUXWARP_BVH_FUSE_MAX=N for experiments.
 FUSE_GATHER_MAX = int(os.environ.get("LUXWARP_BVH_FUSE_MAX", str(SCAN_LAYOUT_ABOVE)))
+# CUDA builds of up to this many primitives sort their keys with bvh_build.rank_sort_pairs (one launch, n^2
+# comparisons) instead of Warp's radix sort (CUB: five or six launches, ~40 us of host time on an H100 host
+# at any size; small builds are host bound). Off (0) by default: on an H100 (session 13) the rank kernel
+# took 126 / 307 us at 9.4k / 15.6k keys (ncu), and the whole 9.4k build was level with the radix sort's
+# (0.297 ms both, best of the benchmark) while the 15.6k build took 1.34x as long. LUXWARP_BVH_RANK_SORT_MAX=N
+# for experiments with a faster rank kernel.
+RANK_SORT_MAX = int(os.environ.get("LUXWARP_BVH_RANK_SORT_MAX", "0"))
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 # CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
 # LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only), =0 none
@@ -90,8 +97,11 @@ def launch(kernel, dim, args, device, block_dim=256):
     its last arguments alive, so launches with a changed array over RECORD_LIMIT_BYTES are not recorded."""
     key = (kernel, str(device), threading.get_ident())
     rec = _LAUNCHES.get(key)
-    if rec is not None and kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
-        rec = None  # the module was reloaded (new options, cache cleared): record again
+    # the module was reloaded (new options, cache cleared): record again. The loaded executable is looked up
+    # first (Module.load hashes the module on every call: a few us a launch, and small builds are host bound)
+    if rec is not None and kernel.module.execs.get((rec[0].device.context, rec[0].block_dim)) is not rec[0].module_exec:
+        if kernel.module.load(rec[0].device, rec[0].block_dim) is not rec[0].module_exec:
+            rec = None
     if rec is None:
         changed = list(enumerate(args))
     else:  # (an unchanged argument was checked when it was recorded)
@@ -322,8 +332,13 @@ def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None
     bits, seg_bits = _morton_bits(n_seg, n)
     keys = scratch("keys", 2 * n, wp.uint64, device)
     order = scratch("order", 2 * n, wp.int32, device)
-    launch(bvh_build.compute_morton_codes, n, [lower, upper, seg, seg_box[0], seg_box[1], bits, keys, order], device)
-    wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
+    rank = n <= RANK_SORT_MAX and wp.get_device(device).is_cuda  # (the CPU's radix sort is one native call)
+    launch(bvh_build.compute_morton_codes, n,
+           [lower, upper, seg, seg_box[0], seg_box[1], bits, n if rank else 0, keys, order], device)  # fmt: skip
+    if rank:
+        launch(bvh_build.rank_sort_pairs, 32 * n, [keys, order, n, 32], device)
+    else:
+        wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
     return keys, order, 3 * bits
 
 

@@ -615,3 +615,35 @@ def test_recorded_launches_replay_changed_arguments(device, monkeypatch):
     assert alive() is None  # nothing kept the big array
     bvh_tree.launch(_add_one, 4, [small[0], 3, out], device)  # a changed scalar only
     np.testing.assert_array_equal(out.numpy()[:3], small[0].numpy()[:3] + 1.0)
+
+
+@pytest.mark.parametrize("n", [1, 2, 33, 1000])
+def test_rank_sort_pairs(device, n):
+    """bvh_build.rank_sort_pairs: keys[n:2n] sorted into keys[0:n] with their values, stably (equal keys keep
+    their order: many duplicates here), as the radix sort does; 32 lanes per key on CUDA, 1 on the CPU."""
+    rng = np.random.default_rng(n)
+    keys_in = rng.integers(0, max(2, n // 3), n).astype(np.uint64) << np.uint64(rng.integers(0, 40))
+    keys = wp.array(np.concatenate([np.zeros(n, np.uint64), keys_in]), dtype=wp.uint64, device=device)
+    values = wp.array(np.concatenate([np.zeros(n), np.arange(n)]).astype(np.int32), dtype=wp.int32, device=device)
+    lanes = 32 if wp.get_device(device).is_cuda else 1
+    wp.launch(bvh_build.rank_sort_pairs, lanes * n, inputs=[keys, values, n, lanes], device=device)
+    want = np.argsort(keys_in, kind="stable")
+    np.testing.assert_array_equal(values.numpy()[:n], want)
+    np.testing.assert_array_equal(keys.numpy()[:n], keys_in[want])
+
+
+def test_rank_sort_builds_the_radix_sort_tree(device, monkeypatch):
+    """On CUDA a build that takes the rank sort (LUXWARP_BVH_RANK_SORT_MAX, off by default) gives the tree the
+    radix sort gives (the same depth, node and leaf counts and SAH cost per mesh; record ids may differ between
+    CUDA builds)."""
+    from luxwarp.kernels import bvh_tree
+
+    if not wp.get_device(device).is_cuda:
+        pytest.skip("CPU builds always take the radix sort; the kernel itself is tested on every device")
+    seg, lo, hi = mesh_boxes([700, 5, 300], 11)
+    stats = []
+    for limit in (0, 1 << 14):
+        monkeypatch.setattr(bvh_tree, "RANK_SORT_MAX", limit)
+        t = boxes_tree(lo, hi, seg, 3, device, "hploc")
+        stats.append([tree_stats(t, int(r)) for r in t.roots.numpy()])
+    assert stats[0] == stats[1]
