@@ -178,6 +178,8 @@ def compute_morton_codes(
     offset: int,  # where primitive i's key goes: keys[offset + i] (n for rank_sort_pairs' input half, else 0)
     keys: wp.array(dtype=wp.uint64),
     values: wp.array(dtype=wp.int32),
+    pack: int,  # 1: packed[i] = packed_key(key, i) instead (bvh_sort.tile_sort_pairs' input; keys of <= 32 bits)
+    packed: wp.array(dtype=wp.uint64),
 ):
     """key = segment << 3*bits | interleave(quantized centroid, bits per axis)."""
     i = wp.tid()
@@ -190,8 +192,18 @@ def compute_morton_codes(
     qy = quantize(cen[1], lo[1], hi[1], scale)
     qz = quantize(cen[2], lo[2], hi[2], scale)
     code = (expand_bits21(qx) << wp.uint64(2)) | (expand_bits21(qy) << wp.uint64(1)) | expand_bits21(qz)
-    keys[offset + i] = (wp.uint64(s) << wp.uint64(3 * bits)) | code
-    values[offset + i] = i
+    key = (wp.uint64(s) << wp.uint64(3 * bits)) | code
+    if pack == 1:
+        packed[i] = packed_key(key, i)
+    else:
+        keys[offset + i] = key
+        values[offset + i] = i
+
+
+@wp.func
+def packed_key(key: wp.uint64, i: int) -> wp.uint64:
+    """A key of <= 32 bits with its index below it, complemented (bvh_sort.py says why)."""
+    return ~((key << wp.uint64(32)) | wp.uint64(i))
 
 
 @wp.func_native(

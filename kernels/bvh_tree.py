@@ -12,7 +12,7 @@ import time
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit, bvh_reorder
+from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit, bvh_reorder, bvh_sort
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
@@ -37,6 +37,9 @@ FUSE_GATHER_MAX = int(os.environ.get("LUXWARP_BVH_FUSE_MAX", str(SCAN_LAYOUT_ABO
 # (0.297 ms both, best of the benchmark) while the 15.6k build took 1.34x as long. LUXWARP_BVH_RANK_SORT_MAX=N
 # for experiments with a faster rank kernel.
 RANK_SORT_MAX = int(os.environ.get("LUXWARP_BVH_RANK_SORT_MAX", "0"))
+# LUXWARP_BVH_TILE_SORT=1 (experiment, not yet run on a GPU): CUDA builds of up to bvh_sort.SORT_TILE primitives
+# whose keys fit 32 bits sort them in one block (bvh_sort.tile_sort_pairs), one launch.
+TILE_SORT = os.environ.get("LUXWARP_BVH_TILE_SORT", "0") == "1"
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 # CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
 # LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only), =0 none
@@ -332,10 +335,16 @@ def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None
     bits, seg_bits = _morton_bits(n_seg, n)
     keys = scratch("keys", 2 * n, wp.uint64, device)
     order = scratch("order", 2 * n, wp.int32, device)
-    rank = n <= RANK_SORT_MAX and wp.get_device(device).is_cuda  # (the CPU's radix sort is one native call)
+    cuda = wp.get_device(device).is_cuda  # (the CPU's radix sort is one native call)
+    tile = cuda and TILE_SORT and n <= bvh_sort.SORT_TILE and 3 * bits + seg_bits <= 32
+    rank = cuda and not tile and n <= RANK_SORT_MAX
+    packed = scratch("keys_packed", n, wp.uint64, device) if tile else keys
     launch(bvh_build.compute_morton_codes, n,
-           [lower, upper, seg, seg_box[0], seg_box[1], bits, n if rank else 0, keys, order], device)  # fmt: skip
-    if rank:
+           [lower, upper, seg, seg_box[0], seg_box[1], bits, n if rank else 0, keys, order, int(tile), packed],
+           device)  # fmt: skip
+    if tile:
+        launch(bvh_sort.tile_sort_pairs, (1, bvh_sort.SORT_BLOCK), [packed, keys, order], device, bvh_sort.SORT_BLOCK)
+    elif rank:
         launch(bvh_build.rank_sort_pairs, 32 * n, [keys, order, n, 32], device)
     else:
         wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)

@@ -633,8 +633,8 @@ def test_rank_sort_pairs(device, n):
 
 
 def test_rank_sort_builds_the_radix_sort_tree(device, monkeypatch):
-    """On CUDA a build that takes the rank sort (LUXWARP_BVH_RANK_SORT_MAX, off by default) gives the tree the
-    radix sort gives (the same depth, node and leaf counts and SAH cost per mesh; record ids may differ between
+    """On CUDA a build that takes the rank sort (LUXWARP_BVH_RANK_SORT_MAX) or the one-block tile sort
+    (LUXWARP_BVH_TILE_SORT), both off by default, gives the tree the radix sort gives (the same depth, node and leaf counts and SAH cost per mesh; record ids may differ between
     CUDA builds)."""
     from luxwarp.kernels import bvh_tree
 
@@ -642,8 +642,28 @@ def test_rank_sort_builds_the_radix_sort_tree(device, monkeypatch):
         pytest.skip("CPU builds always take the radix sort; the kernel itself is tested on every device")
     seg, lo, hi = mesh_boxes([700, 5, 300], 11)
     stats = []
-    for limit in (0, 1 << 14):
+    for limit, tile in ((0, False), (1 << 14, False), (0, True)):
         monkeypatch.setattr(bvh_tree, "RANK_SORT_MAX", limit)
+        monkeypatch.setattr(bvh_tree, "TILE_SORT", tile)
         t = boxes_tree(lo, hi, seg, 3, device, "hploc")
         stats.append([tree_stats(t, int(r)) for r in t.roots.numpy()])
-    assert stats[0] == stats[1]
+    assert stats[0] == stats[1] == stats[2]
+
+
+@pytest.mark.parametrize("n", [1, 37, 4096])
+def test_tile_sort_pairs(device, n, monkeypatch):
+    """bvh_sort.tile_sort_pairs (LUXWARP_BVH_TILE_SORT): packed keys from compute_morton_codes' packing sorted in
+    one block, as the stable radix sort orders them (many equal keys here); the slots past n untouched or padding."""
+    from luxwarp.kernels import bvh_sort
+
+    rng = np.random.default_rng(n)
+    k = rng.integers(0, max(2, n // 4), n).astype(np.uint64) << np.uint64(rng.integers(0, 8))
+    packed = ~((k << np.uint64(32)) | np.arange(n, dtype=np.uint64))
+    keys = wp.zeros(2 * n, dtype=wp.uint64, device=device)
+    values = wp.zeros(2 * n, dtype=wp.int32, device=device)
+    block = bvh_sort.SORT_BLOCK if wp.get_device(device).is_cuda else 1
+    wp.launch_tiled(bvh_sort.tile_sort_pairs, dim=[1], inputs=[wp.array(packed, dtype=wp.uint64, device=device),
+                    keys, values], block_dim=block, device=device)  # fmt: skip
+    want = np.argsort(k, kind="stable")
+    np.testing.assert_array_equal(values.numpy()[:n], want)
+    np.testing.assert_array_equal(keys.numpy()[:n], k[want])
