@@ -632,10 +632,10 @@ def test_rank_sort_pairs(device, n):
     np.testing.assert_array_equal(keys.numpy()[:n], keys_in[want])
 
 
-def test_rank_sort_builds_the_radix_sort_tree(device, monkeypatch):
+def test_small_sorts_build_the_radix_sort_tree(device, monkeypatch):
     """On CUDA a build that takes the rank sort (LUXWARP_BVH_RANK_SORT_MAX) or the one-block tile sort
-    (LUXWARP_BVH_TILE_SORT), both off by default, gives the tree the radix sort gives (the same depth, node and leaf counts and SAH cost per mesh; record ids may differ between
-    CUDA builds)."""
+    (LUXWARP_BVH_TILE_SORT), both off by default, gives the tree the radix sort gives (the same depth, node
+    and leaf counts and SAH cost per mesh; record ids may differ between CUDA builds)."""
     from luxwarp.kernels import bvh_tree
 
     if not wp.get_device(device).is_cuda:
@@ -651,9 +651,9 @@ def test_rank_sort_builds_the_radix_sort_tree(device, monkeypatch):
 
 
 @pytest.mark.parametrize("n", [1, 37, 4096])
-def test_tile_sort_pairs(device, n, monkeypatch):
-    """bvh_sort.tile_sort_pairs (LUXWARP_BVH_TILE_SORT): packed keys from compute_morton_codes' packing sorted in
-    one block, as the stable radix sort orders them (many equal keys here); the slots past n untouched or padding."""
+def test_tile_sort_pairs(device, n):
+    """bvh_sort.tile_sort_pairs (LUXWARP_BVH_TILE_SORT): keys packed as bvh_build.packed_key packs them (restated
+    here with numpy) sorted in one block, as the stable radix sort orders them (many equal keys here)."""
     from luxwarp.kernels import bvh_sort
 
     rng = np.random.default_rng(n)
