@@ -21,8 +21,7 @@ DEFAULT_VARIANTS = [
     "block256=LUXWARP_BVH_BLOCK=256",
     "block64=LUXWARP_BVH_BLOCK=64",
     "fused=LUXWARP_BVH_FUSE_MAX=2147483647",
-    "tilesort=LUXWARP_BVH_TILE_SORT=1",  # not yet run on a GPU
-    "ranksort=LUXWARP_BVH_RANK_SORT_MAX=16384",
+    "directsort=LUXWARP_BVH_SORT_GRAPH=0",
     # the defaults before session 13: the global climb in 256-thread blocks, zeroed records, fused gather
     "old=LUXWARP_BVH_LOCAL=0,LUXWARP_BVH_ZERO=1,LUXWARP_BVH_BLOCK=256,LUXWARP_BVH_FUSE_MAX=2147483647",
 ]

@@ -8,7 +8,7 @@ Raw references in this stage: r >= 0 is inner node r, r < 0 is the single-primit
 
 import warp as wp
 
-from luxwarp.kernels.bvh_common import clz64
+from luxwarp.kernels.bvh_common import clz64, float_bits_as_int, int_bits_as_float
 
 wp.set_module_options({"enable_backward": False})
 
@@ -18,19 +18,41 @@ chunk_tris = wp.types.matrix(shape=(REDUCE_CHUNK // 32, 3), dtype=wp.int32)  # a
 chunk_boxes = wp.types.matrix(shape=(REDUCE_CHUNK // 32, 3), dtype=float)  # a lane's box corners, one per row
 
 
+# The segment bounds are reduced as order-preserving integers (flip_negative): an integer atomic min / max is
+# one L2 operation, where a float one is a compare-and-swap loop that the warps of a small build, all flushing
+# to the same twelve words, take turns at (H100, session 13: the reduction took 15-17 us at 10k triangles, 37
+# warps). compute_morton_codes turns the box bounds back into floats for the tree.
 @wp.func
-def empty_segment_box(s: int, seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
-                      seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
-    """Segment s's centroid and box bounds, empty (also part of hploc_init, which saves a launch)."""
-    seg_clo[s] = wp.vec3(3.0e38)
-    seg_chi[s] = wp.vec3(-3.0e38)
-    seg_blo[s] = wp.vec3(3.0e38)
-    seg_bhi[s] = wp.vec3(-3.0e38)
+def flip_negative(b: int) -> int:
+    """Float bits -> an int of the same signed order (negative floats' magnitude bits flipped), and back."""
+    return b ^ ((b >> 31) & 0x7FFFFFFF)
+
+
+@wp.func
+def ordered_vec(v: wp.vec3) -> wp.vec3i:
+    return wp.vec3i(flip_negative(float_bits_as_int(v[0])), flip_negative(float_bits_as_int(v[1])),
+                    flip_negative(float_bits_as_int(v[2])))  # fmt: skip
+
+
+@wp.func
+def float_of_ordered(v: wp.vec3i) -> wp.vec3:
+    return wp.vec3(int_bits_as_float(flip_negative(v[0])), int_bits_as_float(flip_negative(v[1])),
+                   int_bits_as_float(flip_negative(v[2])))  # fmt: skip
+
+
+@wp.func
+def empty_segment_box(s: int, seg_clo: wp.array(dtype=wp.vec3i), seg_chi: wp.array(dtype=wp.vec3i),
+                      seg_blo: wp.array(dtype=wp.vec3i), seg_bhi: wp.array(dtype=wp.vec3i)):
+    """Segment s's centroid and box bounds, empty (also done by hploc's layout for the next build)."""
+    seg_clo[s] = ordered_vec(wp.vec3(3.0e38))
+    seg_chi[s] = ordered_vec(wp.vec3(-3.0e38))
+    seg_blo[s] = ordered_vec(wp.vec3(3.0e38))
+    seg_bhi[s] = ordered_vec(wp.vec3(-3.0e38))
 
 
 @wp.kernel
-def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3),
-                        seg_blo: wp.array(dtype=wp.vec3), seg_bhi: wp.array(dtype=wp.vec3)):
+def init_segment_bounds(seg_clo: wp.array(dtype=wp.vec3i), seg_chi: wp.array(dtype=wp.vec3i),
+                        seg_blo: wp.array(dtype=wp.vec3i), seg_bhi: wp.array(dtype=wp.vec3i)):
     """Empty boxes, the start of reduce_segment_bounds' atomics (one launch for the four arrays)."""
     empty_segment_box(wp.tid(), seg_clo, seg_chi, seg_blo, seg_bhi)
 
@@ -74,10 +96,10 @@ def reduce_segment_bounds(
     upper: wp.array(dtype=wp.vec3),
     seg: wp.array(dtype=wp.int32),
     n: int,
-    seg_clo: wp.array(dtype=wp.vec3),
-    seg_chi: wp.array(dtype=wp.vec3),
-    seg_blo: wp.array(dtype=wp.vec3),
-    seg_bhi: wp.array(dtype=wp.vec3),
+    seg_clo: wp.array(dtype=wp.vec3i),  # ordered_vec (init_segment_bounds' empty boxes to start from)
+    seg_chi: wp.array(dtype=wp.vec3i),
+    seg_blo: wp.array(dtype=wp.vec3i),
+    seg_bhi: wp.array(dtype=wp.vec3i),
 ):
     """Per segment: centroid bounds (for the Morton grid) and box bounds. 32 threads (a CUDA warp) per
     chunk of REDUCE_CHUNK primitives, each thread every 32nd of them (coalesced, independent loads). A
@@ -131,10 +153,10 @@ def reduce_segment_bounds(
                     bhi = wp.max(bhi, hi)
                 else:
                     s = seg[i]
-                    wp.atomic_min(seg_clo, s, cen)
-                    wp.atomic_max(seg_chi, s, cen)
-                    wp.atomic_min(seg_blo, s, lo)
-                    wp.atomic_max(seg_bhi, s, hi)
+                    wp.atomic_min(seg_clo, s, ordered_vec(cen))
+                    wp.atomic_max(seg_chi, s, ordered_vec(cen))
+                    wp.atomic_min(seg_blo, s, ordered_vec(lo))
+                    wp.atomic_max(seg_bhi, s, ordered_vec(hi))
         if uniform == 1:
             clo = warp_extreme3(clo, 0)
             chi = warp_extreme3(chi, 1)
@@ -142,10 +164,10 @@ def reduce_segment_bounds(
             bhi = warp_extreme3(bhi, 1)
             if warp_leader() == 1:
                 s = seg[first]
-                wp.atomic_min(seg_clo, s, clo)
-                wp.atomic_max(seg_chi, s, chi)
-                wp.atomic_min(seg_blo, s, blo)
-                wp.atomic_max(seg_bhi, s, bhi)
+                wp.atomic_min(seg_clo, s, ordered_vec(clo))
+                wp.atomic_max(seg_chi, s, ordered_vec(chi))
+                wp.atomic_min(seg_blo, s, ordered_vec(blo))
+                wp.atomic_max(seg_bhi, s, ordered_vec(bhi))
 
 
 @wp.func
@@ -172,71 +194,53 @@ def compute_morton_codes(
     lower: wp.array(dtype=wp.vec3),
     upper: wp.array(dtype=wp.vec3),
     seg: wp.array(dtype=wp.int32),
-    seg_clo: wp.array(dtype=wp.vec3),
-    seg_chi: wp.array(dtype=wp.vec3),
+    seg_clo: wp.array(dtype=wp.vec3i),  # reduce_segment_bounds' results (ordered_vec)
+    seg_chi: wp.array(dtype=wp.vec3i),
+    seg_blo: wp.array(dtype=wp.vec3i),
+    seg_bhi: wp.array(dtype=wp.vec3i),
+    box_lo: wp.array(dtype=wp.vec3),  # out: the segments' boxes as floats (launch max(n, n_seg) threads)
+    box_hi: wp.array(dtype=wp.vec3),
+    n: int,
+    n_seg: int,
     bits: int,
-    offset: int,  # where primitive i's key goes: keys[offset + i] (n for rank_sort_pairs' input half, else 0)
     keys: wp.array(dtype=wp.uint64),
     values: wp.array(dtype=wp.int32),
-    pack: int,  # 1: packed[i] = packed_key(key, i) instead (bvh_sort.tile_sort_pairs' input; keys of <= 32 bits)
-    packed: wp.array(dtype=wp.uint64),
+    hploc_m: int,  # > 0: also the hploc climb's state for m = n - 1 records, zeroed (no launch of its own)
+    other: wp.array(dtype=wp.int32),
+    counters: wp.array(dtype=wp.int32),
+    roots_raw: wp.array(dtype=wp.int32),
+    write_need: int,
+    need: wp.array(dtype=wp.int32),
 ):
-    """key = segment << 3*bits | interleave(quantized centroid, bits per axis)."""
+    """key = segment << 3*bits | interleave(quantized centroid, bits per axis). Launch max(n, n_seg) threads,
+    with hploc_m > 0 max(n, hploc_m + n_seg, counters' length)."""
     i = wp.tid()
+    if hploc_m > 0:
+        if i < hploc_m:
+            other[i] = 0
+        if write_need == 1 and i < hploc_m + n_seg:
+            need[i] = 0  # records never created (several meshes) and empty meshes take no slots
+        if i < n_seg:
+            roots_raw[i] = -1
+        if i < counters.shape[0]:
+            counters[i] = 0
+    if i < n_seg:
+        box_lo[i] = float_of_ordered(seg_blo[i])
+        box_hi[i] = float_of_ordered(seg_bhi[i])
+    if i >= n:
+        return
     s = seg[i]
     cen = 0.5 * (lower[i] + upper[i])
-    lo = seg_clo[s]
-    hi = seg_chi[s]
+    lo = float_of_ordered(seg_clo[s])
+    hi = float_of_ordered(seg_chi[s])
     scale = float((1 << bits) - 1)
     qx = quantize(cen[0], lo[0], hi[0], scale)
     qy = quantize(cen[1], lo[1], hi[1], scale)
     qz = quantize(cen[2], lo[2], hi[2], scale)
     code = (expand_bits21(qx) << wp.uint64(2)) | (expand_bits21(qy) << wp.uint64(1)) | expand_bits21(qz)
     key = (wp.uint64(s) << wp.uint64(3 * bits)) | code
-    if pack == 1:
-        packed[i] = packed_key(key, i)
-    else:
-        keys[offset + i] = key
-        values[offset + i] = i
-
-
-@wp.func
-def packed_key(key: wp.uint64, i: int) -> wp.uint64:
-    """A key of <= 32 bits with its index below it, complemented (bvh_sort.py says why)."""
-    return ~((key << wp.uint64(32)) | wp.uint64(i))
-
-
-@wp.func_native(
-    """
-#if defined(__CUDA_ARCH__)
-for (int o = 16; o > 0; o >>= 1) x += __shfl_xor_sync(0xffffffffu, x, o);
-#endif
-return x;
-"""
-)
-def warp_sum(x: int) -> int: ...  # over a CUDA warp's 32 lanes; on the CPU each thread is its own "warp"
-
-
-@wp.kernel
-def rank_sort_pairs(keys: wp.array(dtype=wp.uint64), values: wp.array(dtype=wp.int32), n: int, lanes: int):
-    """Stable sort of keys[n:2n] (values[n:2n] alongside) into keys[0:n] / values[0:n] in one launch: each
-    key goes to the slot given by the number of keys before it (smaller, or equal and earlier), counted by
-    lanes threads per key (a CUDA warp, summed with shuffles; 1 on the CPU). n^2 comparisons, for small n,
-    where the radix sort's six launches cost more host time than this costs GPU time."""
-    t = wp.tid()
-    i = t / lanes
-    lane = t - i * lanes
-    ki = keys[n + i]
-    c = int(0)
-    j = lane
-    while j < n:
-        kj = keys[n + j]
-        c += wp.where(kj < ki, 1, 0) + wp.where(kj == ki and j < i, 1, 0)
-        j += lanes
-    c = warp_sum(c)
-    if lane == 0:
-        keys[c] = ki
-        values[c] = values[n + i]
+    keys[i] = key
+    values[i] = i
 
 
 @wp.func

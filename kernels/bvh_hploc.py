@@ -712,25 +712,6 @@ def hploc_build(
         k = m_left + m_right
 
 
-@wp.kernel
-def hploc_init(n: int, n_seg: int, other: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32),
-               roots_raw: wp.array(dtype=wp.int32), write_need: int, need: wp.array(dtype=wp.int32),
-               seg_clo: wp.array(dtype=wp.vec3), seg_chi: wp.array(dtype=wp.vec3), seg_blo: wp.array(dtype=wp.vec3),
-               seg_bhi: wp.array(dtype=wp.vec3)):  # fmt: skip
-    """The climb's zeroed state in one launch (instead of several fills), and the empty segment boxes that
-    reduce_segment_bounds starts from (bvh_build.init_segment_bounds' work: one launch less per build)."""
-    t = wp.tid()
-    if t < n - 1:
-        other[t] = 0
-    if write_need == 1 and t < n - 1 + n_seg:
-        need[t] = 0  # records never created (several meshes) and empty meshes take no slots
-    if t < n_seg:
-        roots_raw[t] = -1
-        empty_segment_box(t, seg_clo, seg_chi, seg_blo, seg_bhi)
-    if t < COUNTERS:
-        counters[t] = 0
-
-
 # Records no node uses (two in three ids: collapsed merges, splits between meshes) are left as allocated:
 # nothing reads them (traversal, statistics and the depth-first relabel all walk from the roots), and zeroing
 # them cost 64 B of writes per id (42 MB at 1M triangles; H100, session 13: 3% of the build at 1M / 5.8M).
@@ -773,9 +754,11 @@ def layout_root(t: int, n: int, order: wp.array(dtype=wp.int32), node_info: wp.a
                 offsets: wp.array(dtype=wp.int32), order_out: wp.array(dtype=wp.int32), roots: wp.array(dtype=wp.int32),
                 gather: int, points: wp.array(dtype=wp.vec3), indices: wp.array(dtype=wp.int32),
                 seg: wp.array(dtype=wp.int32), seg_first: wp.array(dtype=wp.int32), tri_verts: wp.array(dtype=wp.vec4),
-                tri_prim: wp.array(dtype=wp.int32)):  # fmt: skip
+                tri_prim: wp.array(dtype=wp.int32), seg_clo: wp.array(dtype=wp.vec3i), seg_chi: wp.array(dtype=wp.vec3i),
+                seg_blo: wp.array(dtype=wp.vec3i), seg_bhi: wp.array(dtype=wp.vec3i)):  # fmt: skip
     """The layout's root thread t >= n - 1: the root reference of segment t - (n - 1) (and its slots, if the
-    whole mesh is one leaf)."""
+    whole mesh is one leaf); and that segment's bounds emptied for the next build (bvh_tree: no init launch)."""
+    empty_segment_box(t - (n - 1), seg_clo, seg_chi, seg_blo, seg_bhi)
     c = roots_raw[t - (n - 1)]
     ref = int(-1)
     if c >= 0:
@@ -807,6 +790,10 @@ def hploc_layout(
     seg_first: wp.array(dtype=wp.int32),
     tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
+    seg_clo: wp.array(dtype=wp.vec3i),  # the segment bounds' reduction state, emptied by the root threads
+    seg_chi: wp.array(dtype=wp.vec3i),
+    seg_blo: wp.array(dtype=wp.vec3i),
+    seg_bhi: wp.array(dtype=wp.vec3i),
 ):
     """Threads 0 .. n - 2: the child references of record t (inner node n + t, if created and not
     collapsed; others are zeroed) and the slots of its leaf children; threads n - 1 ..: the root of
@@ -814,7 +801,7 @@ def hploc_layout(
     t = wp.tid()
     if t >= n - 1:
         layout_root(t, n, order, node_info, roots_raw, counters, use_offsets, offsets, order_out, roots, gather,
-                    points, indices, seg, seg_first, tri_verts, tri_prim)  # fmt: skip
+                    points, indices, seg, seg_first, tri_verts, tri_prim, seg_clo, seg_chi, seg_blo, seg_bhi)  # fmt: skip
         return
     if is_record(t, node_info, counters) == 0:
         if ZERO_UNUSED == 1:
@@ -853,13 +840,18 @@ def hploc_layout_split(
     seg_first: wp.array(dtype=wp.int32),
     tri_verts: wp.array(dtype=wp.vec4),
     tri_prim: wp.array(dtype=wp.int32),
+    seg_clo: wp.array(dtype=wp.vec3i),
+    seg_chi: wp.array(dtype=wp.vec3i),
+    seg_blo: wp.array(dtype=wp.vec3i),
+    seg_bhi: wp.array(dtype=wp.vec3i),
 ):
     """hploc_layout with two threads per record (LAYOUT_SPLIT): threads 2t and 2t + 1 take record t's children
     0 and 1, then threads 2 (n - 1) .. the roots (same arguments)."""
     t = wp.tid()
     if t >= 2 * (n - 1):
         layout_root(t - (n - 1), n, order, node_info, roots_raw, counters, use_offsets, offsets, order_out, roots,
-                    gather, points, indices, seg, seg_first, tri_verts, tri_prim)  # fmt: skip
+                    gather, points, indices, seg, seg_first, tri_verts, tri_prim, seg_clo, seg_chi, seg_blo,
+                    seg_bhi)  # fmt: skip
         return
     c = t & 1
     t = t >> 1

@@ -46,7 +46,7 @@ class Accel:
     motion_post: wp.array(dtype=wp.mat44)  # 2 per motion record: static post transform S, its inverse
     quad_kind: wp.array(dtype=wp.int32)  # per quadric: QUADRIC_* kind of kernels/quadrics.py
     quad_params: wp.array2d(dtype=float)  # per quadric: 8 parameters (object space)
-    overflow: wp.array(dtype=wp.int32)  # [0] counts traversals that would have overflowed (never by design)
+    overflow: wp.array(dtype=wp.int32)  # [0] counts traversals that would have overflowed (never by design; per device)
 
 
 @wp.struct

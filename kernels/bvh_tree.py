@@ -12,7 +12,7 @@ import time
 import numpy as np
 import warp as wp
 
-from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit, bvh_reorder, bvh_sort
+from luxwarp.kernels import bvh_build, bvh_hploc, bvh_ploc, bvh_ploc_tail, bvh_refit, bvh_reorder
 from luxwarp.kernels.bvh_common import MAX_LEAF_SIZE, MAX_SLOTS, STACK_SIZE
 
 PROFILE = os.environ.get("LUXWARP_BVH_PROFILE", "") == "1"  # print synchronised phase times (slows the build)
@@ -30,16 +30,14 @@ SCAN_LAYOUT_ABOVE = 262144
 # in 0.99 / 0.975 and 1.01 / 0.97 of the fused build's time (below the limit the build is host bound and
 # fused). LUXWARP_BVH_FUSE_MAX=N for experiments.
 FUSE_GATHER_MAX = int(os.environ.get("LUXWARP_BVH_FUSE_MAX", str(SCAN_LAYOUT_ABOVE)))
-# CUDA builds of up to this many primitives sort their keys with bvh_build.rank_sort_pairs (one launch, n^2
-# comparisons) instead of Warp's radix sort (CUB: five or six launches, ~40 us of host time on an H100 host
-# at any size; small builds are host bound). Off (0) by default: on an H100 (session 13) the rank kernel
-# took 126 / 307 us at 9.4k / 15.6k keys (ncu), and the whole 9.4k build was level with the radix sort's
-# (0.297 ms both, best of the benchmark) while the 15.6k build took 1.34x as long. LUXWARP_BVH_RANK_SORT_MAX=N
-# for experiments with a faster rank kernel.
-RANK_SORT_MAX = int(os.environ.get("LUXWARP_BVH_RANK_SORT_MAX", "0"))
-# LUXWARP_BVH_TILE_SORT=1 (experiment, not yet run on a GPU): CUDA builds of up to bvh_sort.SORT_TILE primitives
-# whose keys fit 32 bits sort them in one block (bvh_sort.tile_sort_pairs), one launch.
-TILE_SORT = os.environ.get("LUXWARP_BVH_TILE_SORT", "0") == "1"
+# CUDA builds sort their keys by replaying a CUDA graph of Warp's radix sort: one graph launch instead of the
+# sort's host work (~40 us on an H100 host, session 13: small builds are host bound), from the second build
+# whose key and order scratch arrays (by address) and key bits are the same; the first of them sorts directly
+# (a one-off build records nothing), the second records. H100 / H200 hosts, session 14, 9.4k / 14.6k triangles:
+# 0.88-0.94 / 0.90-0.94 of the direct sort's build time (H100), 0.77 (H200, 9.4k). At most SORT_GRAPHS graphs
+# per thread are kept. LUXWARP_BVH_SORT_GRAPH=0 sorts directly always (comparisons).
+SORT_GRAPH = os.environ.get("LUXWARP_BVH_SORT_GRAPH", "1") != "0"
+SORT_GRAPHS = 8
 TAIL_CLUSTERS = 256  # from this many clusters on, the rounds run inside one block (bvh_ploc_tail.py)
 # CPU traversal speed follows memory order: CPU trees are relabelled depth-first (bvh_reorder.py);
 # LUXWARP_BVH_DFS=1 relabels CUDA trees too (one thread walks the tree: for trace comparisons only), =0 none
@@ -77,16 +75,20 @@ def scratch(name, n, dtype, device, zero=False):
 
 def constant_zeros(n, device):
     """n int32 zeros, shared by builds that only read them (the one-mesh segment ids): a view of one array
-    per device, the largest asked for so far, and the same view object while n stays the same."""
+    per device, the largest asked for so far, and the same view object for the same n (a build asks for
+    two sizes: a new view each time cost a view's host time per build)."""
     if n > SCRATCH_LIMIT:
         return wp.zeros(n, dtype=wp.int32, device=device)
     key = ("zeros", str(device))
-    base, view = _SCRATCH.get(key, (None, None))
+    base, views = _SCRATCH.get(key, (None, None))
     if base is None or base.shape[0] < n:
-        base = view = wp.zeros(n, dtype=wp.int32, device=device)
-    elif view.shape[0] != n:
-        view = base if base.shape[0] == n else base[:n]
-    _SCRATCH[key] = (base, view)
+        base, views = wp.zeros(n, dtype=wp.int32, device=device), {}
+        _SCRATCH[key] = (base, views)
+    view = views.get(n)
+    if view is None:
+        if len(views) >= 8:
+            views.clear()
+        view = views[n] = base if base.shape[0] == n else base[:n]
     return view
 
 
@@ -119,7 +121,13 @@ def launch(kernel, dim, args, device, block_dim=256):
     else:
         cmd, old, old_dim = rec
         for i, a in changed:
-            cmd.set_param_at_index(i, a)
+            b = old[i]
+            if type(a) is wp.array and type(b) is wp.array and a.dtype is b.dtype and a.ndim == b.ndim:
+                # an array like the one recorded (whose type the record checked): its descriptor as is
+                # (set_param_at_index packs it through Warp's argument checks: ~3 us more per array)
+                cmd.set_param_at_index_from_ctype(i, a.__ctype__())
+            else:
+                cmd.set_param_at_index(i, a)
             old[i] = a
         if dim != old_dim:
             cmd.set_dim(dim)
@@ -247,16 +255,22 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
     if n >= MAX_SLOTS:
         raise ValueError(f"build_tree: {n} primitives exceed the limit of {MAX_SLOTS - 1}")
     max_leaf = max(1, min(int(max_leaf), MAX_LEAF_SIZE))
-    seg_box = [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device)]
+    # the reduction's centroid and box bounds (bvh_build.ordered_vec), then the boxes as floats
+    seg_box = [scratch(name, n_seg, wp.vec3i, device) for name in ("seg_clo", "seg_chi", "seg_blo", "seg_bhi")]
     if segment_boxes:
         seg_box += [wp.empty(n_seg, dtype=wp.vec3, device=device), wp.empty(n_seg, dtype=wp.vec3, device=device)]
     else:
-        seg_box += [scratch("seg_blo", n_seg, wp.vec3, device), scratch("seg_bhi", n_seg, wp.vec3, device)]
-    boxes = (seg_box[2], seg_box[3]) if segment_boxes else (None, None)  # the tree's seg_lower, seg_upper
-    hploc_state = _start_hploc(n, n_seg, seg_box, device) if method == "hploc" and n > 1 else None
-    if hploc_state is None:  # (hploc_init empties the segment boxes too)
-        launch(bvh_build.init_segment_bounds, n_seg, seg_box, device)
+        seg_box += [scratch("seg_lo", n_seg, wp.vec3, device), scratch("seg_hi", n_seg, wp.vec3, device)]
+    boxes = (seg_box[4], seg_box[5]) if segment_boxes else (None, None)  # the tree's seg_lower, seg_upper
+    # the reduction starts from empty bounds: an hploc build's layout empties them for the next build
+    clean_key = (str(device), threading.get_ident())
+    if _CLEAN_BOUNDS.pop(clean_key, None) is not seg_box[0]:
+        launch(bvh_build.init_segment_bounds, n_seg, seg_box[:4], device)
+    hploc_state = _hploc_state(n, n_seg, device) if method == "hploc" and n > 1 else None
     if n == 0:
+        if segment_boxes:  # (compute_morton_codes writes them otherwise)
+            boxes[0].fill_(wp.vec3(3.0e38))
+            boxes[1].fill_(wp.vec3(-3.0e38))
         empty = wp.full(n_seg, -1, dtype=wp.int32, device=device)
         tree = Tree(wp.zeros(4, dtype=wp.vec4, device=device), wp.zeros(1, dtype=wp.int32, device=device), empty,
                     *boxes, 0, 0)
@@ -264,7 +278,7 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
             tree.tri_verts, tree.tri_prim = _gather_outputs(0, gather[1], None, device)
         return tree
     phases = _Phases(device, f"{method} n={n}") if PROFILE else None
-    keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles)
+    keys, order, seg_shift = _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles, hploc_state)
     if phases:
         phases.mark("morton+sort")
     costs = (float(c_trav), float(c_isect), max_leaf)
@@ -274,8 +288,9 @@ def build_tree(lower, upper, seg, n_seg, device, max_leaf=8, c_trav=1.0, c_isect
             # (the relabel moves the slots: gathered after it)
             fuse = gather is not None and not depth_first and n <= FUSE_GATHER_MAX
             tri_gather = (triangles[0], triangles[1], seg, *gather) if fuse else None  # (.., seg_first, one_mesh)
-            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, hploc_state, phases,
-                               tri_gather, defer_depth)  # fmt: skip
+            tree = _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, hploc_state, seg_box,
+                               phases, tri_gather, defer_depth)  # fmt: skip
+            _CLEAN_BOUNDS[clean_key] = seg_box[0]  # (the layout is queued)
         else:  # None: PLOC stalled (MAX_PLOC_ROUNDS)
             tree = _emit_ploc(lower, upper, seg, order, n, n_seg, costs, radius, device, phases)
         if tree is not None and tree.pending is None and tree.depth > max_depth:
@@ -324,31 +339,62 @@ def _relabel_depth_first(tree, n_seg, device):
     tree.nodes, tree.order, tree.roots = nodes, order, roots
 
 
-def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None):
+def _sorted_primitives(lower, upper, seg, n_seg, seg_box, device, triangles=None, hploc_state=None):
     """Segment bounds (and first the primitive boxes, from triangles = (points, indices) if given), 64-bit
-    Morton keys, radix sort: (keys, order) of length 2n (sort scratch), seg shift."""
+    Morton keys (their kernel also zeroes hploc_state, _hploc_state's arrays), radix sort: (keys, order) of
+    length 2n (sort scratch), seg shift."""
     n = lower.shape[0]
     chunks = (n + bvh_build.REDUCE_CHUNK - 1) // bvh_build.REDUCE_CHUNK
     points, indices = triangles if triangles is not None else (lower, constant_zeros(1, device))  # (unread)
     launch(bvh_build.reduce_segment_bounds, 32 * chunks,
-           [int(triangles is not None), points, indices, lower, upper, seg, n, *seg_box], device)  # fmt: skip
+           [int(triangles is not None), points, indices, lower, upper, seg, n, *seg_box[:4]], device)  # fmt: skip
     bits, seg_bits = _morton_bits(n_seg, n)
     keys = scratch("keys", 2 * n, wp.uint64, device)
     order = scratch("order", 2 * n, wp.int32, device)
-    cuda = wp.get_device(device).is_cuda  # (the CPU's radix sort is one native call)
-    tile = cuda and TILE_SORT and n <= bvh_sort.SORT_TILE and 3 * bits + seg_bits <= 32
-    rank = cuda and not tile and n <= RANK_SORT_MAX
-    packed = scratch("keys_packed", n, wp.uint64, device) if tile else keys
-    launch(bvh_build.compute_morton_codes, n,
-           [lower, upper, seg, seg_box[0], seg_box[1], bits, n if rank else 0, keys, order, int(tile), packed],
-           device)  # fmt: skip
-    if tile:
-        launch(bvh_sort.tile_sort_pairs, (1, bvh_sort.SORT_BLOCK), [packed, keys, order], device, bvh_sort.SORT_BLOCK)
-    elif rank:
-        launch(bvh_build.rank_sort_pairs, 32 * n, [keys, order, n, 32], device)
+    if hploc_state is None:
+        zeros = constant_zeros(1, device)  # (unread)
+        hploc_zero, dim = [0, zeros, zeros, zeros, 0, zeros], max(n, n_seg)
+    else:
+        other, counters, roots_raw, use_offsets, need = hploc_state[:5]
+        hploc_zero = [n - 1, other, counters, roots_raw, use_offsets, need]
+        dim = max(n, n - 1 + n_seg, counters.shape[0])
+    launch(bvh_build.compute_morton_codes, dim,
+           [lower, upper, seg, *seg_box, n, n_seg, bits, keys, order, *hploc_zero], device)  # fmt: skip
+    if SORT_GRAPH and wp.get_device(device).is_cuda:  # (the CPU's radix sort is one native call)
+        _graph_sort(keys, order, n, 3 * bits + seg_bits, device)
     else:
         wp.utils.radix_sort_pairs(keys, order, n, 0, 3 * bits + seg_bits)
     return keys, order, 3 * bits
+
+
+def _graph_sort(keys, order, n, end_bit, device):
+    """wp.utils.radix_sort_pairs(keys, order, n, 0, end_bit) on the device's current stream, through a
+    recorded graph when the same sort (same arrays, by address) ran before on this thread (SORT_GRAPH). A graph
+    refers to the arrays by address: whichever array is at that address now is the one sorted."""
+    stream = wp.get_stream(device)
+    if stream.is_capturing or wp.config.verify_cuda:  # (the caller's own capture; or no capture allowed)
+        wp.utils.radix_sort_pairs(keys, order, n, 0, end_bit)
+        return
+    key = (keys.ptr, order.ptr, n, end_bit, stream.cuda_stream)
+    graphs = _SORT_GRAPHS.setdefault(threading.get_ident(), {})
+    graph = graphs.pop(key, None)
+    if graph is None:  # the first such sort: direct (a one-off build pays no capture)
+        wp.utils.radix_sort_pairs(keys, order, n, 0, end_bit)
+        graph = True
+    else:
+        if graph is True:  # the second: record it (capture only records: the launch below runs it)
+            wp.capture_begin(stream=stream, force_module_load=False)
+            try:
+                wp.utils.radix_sort_pairs(keys, order, n, 0, end_bit)
+            finally:
+                graph = wp.capture_end(stream=stream)
+        wp.capture_launch(graph, stream=stream)
+    graphs[key] = graph  # (most recent last)
+    while len(graphs) > SORT_GRAPHS:
+        graphs.pop(next(iter(graphs)))
+
+
+_SORT_GRAPHS = {}
 
 
 def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
@@ -389,9 +435,9 @@ def _emit_lbvh(lower, upper, keys, order, n, n_seg, seg_shift, costs, device):
     return Tree(nodes, slot_order, roots, None, None, n, n - 1, depth)
 
 
-def _start_hploc(n, n_seg, seg_box, device):
-    """hploc's zeroed state, queued first (the launch also empties the segment boxes): (other, counters,
-    roots_raw, use_offsets, need, offsets)."""
+def _hploc_state(n, n_seg, device):
+    """hploc's climb state (zeroed by compute_morton_codes): (other, counters, roots_raw, use_offsets, need,
+    offsets)."""
     m = n - 1
     counters = scratch("hploc_counters", bvh_hploc.COUNTERS, wp.int32, device)
     other = scratch("hploc_other", m, wp.int32, device)
@@ -401,15 +447,17 @@ def _start_hploc(n, n_seg, seg_box, device):
     if use_offsets:
         need = scratch("hploc_need", m + n_seg, wp.int32, device)
         offsets = scratch("hploc_offsets", m + n_seg, wp.int32, device)
-    launch(bvh_hploc.hploc_init, max(m + n_seg, bvh_hploc.COUNTERS),
-           [n, n_seg, other, counters, roots_raw, use_offsets, need, *seg_box], device)
     return other, counters, roots_raw, use_offsets, need, offsets
 
 
-def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, state, phases=None, tri_gather=None,
-                defer_depth=False):  # fmt: skip
-    """Two launches (bvh_hploc.py) after _start_hploc's: the clustering climb, then records and leaf slots
-    (and the triangle data if tri_gather = (points, indices, seg, seg_first, one_mesh)); one read-back."""
+_CLEAN_BOUNDS = {}  # (device, thread): the segment-bounds scratch array the last hploc layout emptied
+
+
+def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, state, seg_box, phases=None,
+                tri_gather=None, defer_depth=False):  # fmt: skip
+    """Two launches (bvh_hploc.py): the clustering climb, then records and leaf slots (and the triangle data
+    if tri_gather = (points, indices, seg, seg_first, one_mesh); the segment bounds seg_box[:4] emptied for
+    the next build); one read-back."""
     m = n - 1
     other, counters, roots_raw, use_offsets, need, offsets = state
     node_info = scratch("hploc_info", m, wp.vec4i, device)
@@ -440,7 +488,7 @@ def _emit_hploc(lower, upper, keys, order, n, n_seg, seg_shift, costs, device, s
     split = bvh_hploc.LAYOUT_SPLIT
     launch(bvh_hploc.hploc_layout_split if split else bvh_hploc.hploc_layout, (1 + split) * m + n_seg,
            [n, order, node_info, roots_raw, counters, use_offsets, offsets, nodes, order_out, roots, do_gather,
-            *tri_gather], device)  # fmt: skip
+            *tri_gather, *seg_box[:4]], device)  # fmt: skip
     tree = Tree(nodes, order_out, roots, None, None, n, m, gathered=bool(do_gather), pending=counters,
                 tri_verts=tri_out[0], tri_prim=tri_out[1])
     if not defer_depth or phases:

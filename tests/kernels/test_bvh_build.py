@@ -3,6 +3,8 @@ contain their primitives), both builders (PLOC, LBVH), SAH cost against a record
 degenerate inputs (everything at one point, huge and tiny triangles, 100k copies of one triangle): no stack
 overflow, bounded depth, correct hits."""
 
+import threading
+
 import numpy as np
 import pytest
 import warp as wp
@@ -78,7 +80,27 @@ def test_tree_invariants_multi_segment(device, method):
                 assert np.all(box[0] <= lo[p]) and np.all(box[1] >= hi[p])
         seen += prims.tolist()
     assert sorted(seen) == list(range(len(seg)))
-    np.testing.assert_allclose(tree.seg_lower.numpy()[2], lo[seg == 2].min(0))
+    seg_lo, seg_hi = tree.seg_lower.numpy(), tree.seg_upper.numpy()
+    for s in range(1, len(counts)):  # exact: the reduction only compares
+        np.testing.assert_array_equal(seg_lo[s], lo[seg == s].min(0))
+        np.testing.assert_array_equal(seg_hi[s], hi[seg == s].max(0))
+    assert np.all(seg_lo[0] > 1e38) and np.all(seg_hi[0] < -1e38)  # the empty mesh's box: empty
+
+
+def test_segment_boxes_of_consecutive_builds(device):
+    """Builds of the same mesh sizes one after another (hploc, whose layout empties the bounds' scratch for
+    the next build, then lbvh and ploc, which leave it to the next build's init): each build's mesh boxes are
+    its own data's, exactly, and an empty mesh's box stays empty."""
+    counts = [300, 0, 41, 7]
+    for k, method in enumerate(["hploc", "hploc", "lbvh", "hploc", "ploc", "hploc"]):
+        seg, lo, hi = mesh_boxes(counts, 100 + k)
+        lo, hi = lo * (k + 1) - 3 * k, hi * (k + 1) - 3 * k  # each build's boxes elsewhere
+        tree = boxes_tree(lo, hi, seg, len(counts), device, method)
+        seg_lo, seg_hi = tree.seg_lower.numpy(), tree.seg_upper.numpy()
+        for s in (0, 2, 3):
+            np.testing.assert_array_equal(seg_lo[s], lo[seg == s].min(0), err_msg=f"build {k} ({method})")
+            np.testing.assert_array_equal(seg_hi[s], hi[seg == s].max(0), err_msg=f"build {k} ({method})")
+        assert np.all(seg_lo[1] > 1e38) and np.all(seg_hi[1] < -1e38)
 
 
 def test_ploc_sah_beats_lbvh_with_large_triangles(device):
@@ -166,13 +188,19 @@ def test_triangle_bounds_kernel(device):
     pts = np.array([[0, 0, 0], [1, 2, 3], [-1, 5, 0.5]], np.float32)
     lo = wp.zeros(1, dtype=wp.vec3, device=device)
     hi = wp.zeros(1, dtype=wp.vec3, device=device)
-    boxes = [wp.zeros(1, dtype=wp.vec3, device=device) for _ in range(4)]
+    boxes = [wp.zeros(1, dtype=wp.vec3i, device=device) for _ in range(4)]
     wp.launch(bvh_build.init_segment_bounds, 1, inputs=boxes, device=device)
     wp.launch(bvh_build.reduce_segment_bounds, 32, inputs=[1, wp.array(pts, dtype=wp.vec3, device=device),
               wp.array([0, 1, 2], dtype=wp.int32, device=device), lo, hi, wp.zeros(1, dtype=wp.int32, device=device),
               1, *boxes], device=device)  # fmt: skip
     np.testing.assert_allclose(lo.numpy()[0], [-1, 0, 0])
     np.testing.assert_allclose(hi.numpy()[0], [1, 5, 3])
+
+
+def float_of_ordered(bits):
+    """numpy's restatement of bvh_build.float_of_ordered: the reduction's order-preserving ints -> floats."""
+    bits = np.asarray(bits, np.int32)
+    return (bits ^ ((bits >> 31) & 0x7FFFFFFF)).view(np.float32)
 
 
 @pytest.mark.parametrize("from_triangles", [0, 1])
@@ -190,14 +218,14 @@ def test_segment_bounds_reduction(device, from_triangles):
     dev = lambda a, t=wp.vec3: wp.array(a, dtype=t, device=device)  # noqa: E731
     lower = dev(lo_np if not from_triangles else np.zeros_like(lo_np))
     upper = dev(hi_np if not from_triangles else np.zeros_like(hi_np))
-    boxes = [wp.zeros(len(sizes), dtype=wp.vec3, device=device) for _ in range(4)]
+    boxes = [wp.zeros(len(sizes), dtype=wp.vec3i, device=device) for _ in range(4)]
     wp.launch(bvh_build.init_segment_bounds, len(sizes), inputs=boxes, device=device)
     chunks = -(-n // bvh_build.REDUCE_CHUNK)
     wp.launch(bvh_build.reduce_segment_bounds, 32 * chunks, inputs=[from_triangles, dev(pts), dev(idx, wp.int32),
               lower, upper, dev(seg, wp.int32), n, *boxes], device=device)  # fmt: skip
     np.testing.assert_array_equal(lower.numpy(), lo_np)
     np.testing.assert_array_equal(upper.numpy(), hi_np)
-    clo, chi, blo, bhi = (b.numpy() for b in boxes)
+    clo, chi, blo, bhi = (float_of_ordered(b.numpy()) for b in boxes)
     cen = 0.5 * (lo_np + hi_np)
     for s_id, size in enumerate(sizes):
         if size == 0:
@@ -617,53 +645,30 @@ def test_recorded_launches_replay_changed_arguments(device, monkeypatch):
     np.testing.assert_array_equal(out.numpy()[:3], small[0].numpy()[:3] + 1.0)
 
 
-@pytest.mark.parametrize("n", [1, 2, 33, 1000])
-def test_rank_sort_pairs(device, n):
-    """bvh_build.rank_sort_pairs: keys[n:2n] sorted into keys[0:n] with their values, stably (equal keys keep
-    their order: many duplicates here), as the radix sort does; 32 lanes per key on CUDA, 1 on the CPU."""
-    rng = np.random.default_rng(n)
-    keys_in = rng.integers(0, max(2, n // 3), n).astype(np.uint64) << np.uint64(rng.integers(0, 40))
-    keys = wp.array(np.concatenate([np.zeros(n, np.uint64), keys_in]), dtype=wp.uint64, device=device)
-    values = wp.array(np.concatenate([np.zeros(n), np.arange(n)]).astype(np.int32), dtype=wp.int32, device=device)
-    lanes = 32 if wp.get_device(device).is_cuda else 1
-    wp.launch(bvh_build.rank_sort_pairs, lanes * n, inputs=[keys, values, n, lanes], device=device)
-    want = np.argsort(keys_in, kind="stable")
-    np.testing.assert_array_equal(values.numpy()[:n], want)
-    np.testing.assert_array_equal(keys.numpy()[:n], keys_in[want])
-
-
-def test_small_sorts_build_the_radix_sort_tree(device, monkeypatch):
-    """On CUDA a build that takes the rank sort (LUXWARP_BVH_RANK_SORT_MAX) or the one-block tile sort
-    (LUXWARP_BVH_TILE_SORT), both off by default, gives the tree the radix sort gives (the same depth, node
-    and leaf counts and SAH cost per mesh; record ids may differ between CUDA builds)."""
+def test_graph_sort_builds_the_direct_sort_tree(device, monkeypatch):
+    """On CUDA the radix sort replayed from a recorded graph (bvh_tree.SORT_GRAPH, the default: the first
+    build of a size sorts directly, the second records, the third replays) gives the tree the direct sort
+    gives (the same depth, node and leaf counts and SAH cost per mesh; record ids may differ between CUDA
+    builds); inside the caller's own graph capture the sort is recorded into it, directly."""
     from luxwarp.kernels import bvh_tree
 
     if not wp.get_device(device).is_cuda:
-        pytest.skip("CPU builds always take the radix sort; the kernel itself is tested on every device")
+        pytest.skip("CPU builds sort directly (one native call)")
     seg, lo, hi = mesh_boxes([700, 5, 300], 11)
     stats = []
-    for limit, tile in ((0, False), (1 << 14, False), (0, True)):
-        monkeypatch.setattr(bvh_tree, "RANK_SORT_MAX", limit)
-        monkeypatch.setattr(bvh_tree, "TILE_SORT", tile)
+    for graph in (False, True, True, True):
+        monkeypatch.setattr(bvh_tree, "SORT_GRAPH", graph)
         t = boxes_tree(lo, hi, seg, 3, device, "hploc")
         stats.append([tree_stats(t, int(r)) for r in t.roots.numpy()])
-    assert stats[0] == stats[1] == stats[2]
-
-
-@pytest.mark.parametrize("n", [1, 37, 4096])
-def test_tile_sort_pairs(device, n):
-    """bvh_sort.tile_sort_pairs (LUXWARP_BVH_TILE_SORT): keys packed as bvh_build.packed_key packs them (restated
-    here with numpy) sorted in one block, as the stable radix sort orders them (many equal keys here)."""
-    from luxwarp.kernels import bvh_sort
-
-    rng = np.random.default_rng(n)
-    k = rng.integers(0, max(2, n // 4), n).astype(np.uint64) << np.uint64(rng.integers(0, 8))
-    packed = ~((k << np.uint64(32)) | np.arange(n, dtype=np.uint64))
-    keys = wp.zeros(2 * n, dtype=wp.uint64, device=device)
-    values = wp.zeros(2 * n, dtype=wp.int32, device=device)
-    block = bvh_sort.SORT_BLOCK if wp.get_device(device).is_cuda else 1
-    wp.launch_tiled(bvh_sort.tile_sort_pairs, dim=[1], inputs=[wp.array(packed, dtype=wp.uint64, device=device),
-                    keys, values], block_dim=block, device=device)  # fmt: skip
-    want = np.argsort(k, kind="stable")
-    np.testing.assert_array_equal(values.numpy()[:n], want)
-    np.testing.assert_array_equal(keys.numpy()[:n], k[want])
+    assert all(s == stats[0] for s in stats[1:])
+    graphs = bvh_tree._SORT_GRAPHS[threading.get_ident()]
+    assert any(g is not True for g in graphs.values())  # a graph recorded and replayed
+    n_graphs = len(graphs)
+    k = np.random.default_rng(3).integers(0, 1000, 500).astype(np.uint64)
+    keys = wp.array(np.concatenate([k, k]), dtype=wp.uint64, device=device)
+    order = wp.array(np.tile(np.arange(500, dtype=np.int32), 2), dtype=wp.int32, device=device)
+    with wp.ScopedCapture(device, force_module_load=False) as capture:
+        bvh_tree._graph_sort(keys, order, 500, 10, device)
+    wp.capture_launch(capture.graph)
+    np.testing.assert_array_equal(order.numpy()[:500], np.argsort(k, kind="stable"))
+    assert len(graphs) == n_graphs  # (nothing recorded inside the caller's capture)
