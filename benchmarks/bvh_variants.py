@@ -14,7 +14,8 @@ import subprocess
 import sys
 
 BVH = pathlib.Path(__file__).resolve().parent / "bvh.py"
-# the experiment knobs still off by default (README, benchmarks row), and the former defaults
+# the experiment knobs still off by default (README, benchmarks row), the graph sort turned off, and the former
+# defaults
 DEFAULT_VARIANTS = [
     "default=",
     "split=LUXWARP_BVH_SPLIT=1",

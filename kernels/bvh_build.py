@@ -21,7 +21,8 @@ chunk_boxes = wp.types.matrix(shape=(REDUCE_CHUNK // 32, 3), dtype=float)  # a l
 # The segment bounds are reduced as order-preserving integers (flip_negative): an integer atomic min / max is
 # one L2 operation, where a float one is a compare-and-swap loop that the warps of a small build, all flushing
 # to the same twelve words, take turns at (H100, session 13: the reduction took 15-17 us at 10k triangles, 37
-# warps). compute_morton_codes turns the box bounds back into floats for the tree.
+# warps; 8.7 us with the integer atomics, session 14, ncu). compute_morton_codes turns the box bounds back
+# into floats for the tree.
 @wp.func
 def flip_negative(b: int) -> int:
     """Float bits -> an int of the same signed order (negative floats' magnitude bits flipped), and back."""
