@@ -165,6 +165,12 @@ def trace_luxwarp(accel, rays, device, variant=None):
 # (session 14) left the first builder timed at a size (always luxwarp) 1.26x / 2.6x slower at 9.4k / 14.6k
 # triangles than the same build timed next
 WARM_UP_S = {"cpu": 0.05, "cuda": 0.5}
+
+
+def warm_up_s(device):
+    return WARM_UP_S["cuda" if wp.get_device(device).is_cuda else "cpu"]
+
+
 MIN_TIMED_S = 0.1  # fast builds repeat until about this long has been timed (at most MAX_BUILD_REPEATS)
 MAX_BUILD_REPEATS = 30
 
@@ -183,7 +189,7 @@ def run_builder(name, build, sah_of, tracer, rays, device, build_repeats, warm_u
 
     if warm_up:
         spent = timed()
-        while spent < WARM_UP_S["cuda" if wp.get_device(device).is_cuda else "cpu"]:
+        while spent < warm_up_s(device):
             spent += timed()
         build_repeats = max(build_repeats, min(MAX_BUILD_REPEATS, int(MIN_TIMED_S / max(timed(), 1e-6))))
     build_s = min(timed() for _ in range(build_repeats))
@@ -238,7 +244,7 @@ def bench_builds(n_tris, device, args):
         return best_time(lambda: keep[name].append(builders[name][0]()), device, 1)
 
     spent = 0.0
-    while spent < WARM_UP_S["cuda" if wp.get_device(device).is_cuda else "cpu"] or not all(keep.values()):
+    while spent < warm_up_s(device) or not all(keep.values()):
         spent += sum(timed(name) for name in builders)
     for _ in range(args.build_repeats):
         for name in builders:

@@ -80,11 +80,18 @@ def test_tree_invariants_multi_segment(device, method):
                 assert np.all(box[0] <= lo[p]) and np.all(box[1] >= hi[p])
         seen += prims.tolist()
     assert sorted(seen) == list(range(len(seg)))
+    assert_segment_boxes(tree, lo, hi, seg, counts)
+
+
+def assert_segment_boxes(tree, lo, hi, seg, counts, label=""):
+    """tree.seg_lower / seg_upper: each mesh's box exactly (the reduction only compares), an empty mesh's empty."""
     seg_lo, seg_hi = tree.seg_lower.numpy(), tree.seg_upper.numpy()
-    for s in range(1, len(counts)):  # exact: the reduction only compares
-        np.testing.assert_array_equal(seg_lo[s], lo[seg == s].min(0))
-        np.testing.assert_array_equal(seg_hi[s], hi[seg == s].max(0))
-    assert np.all(seg_lo[0] > 1e38) and np.all(seg_hi[0] < -1e38)  # the empty mesh's box: empty
+    for s, count in enumerate(counts):
+        if count == 0:
+            assert np.all(seg_lo[s] > 1e38) and np.all(seg_hi[s] < -1e38), label
+            continue
+        np.testing.assert_array_equal(seg_lo[s], lo[seg == s].min(0), err_msg=label)
+        np.testing.assert_array_equal(seg_hi[s], hi[seg == s].max(0), err_msg=label)
 
 
 def test_segment_boxes_of_consecutive_builds(device):
@@ -96,11 +103,7 @@ def test_segment_boxes_of_consecutive_builds(device):
         seg, lo, hi = mesh_boxes(counts, 100 + k)
         lo, hi = lo * (k + 1) - 3 * k, hi * (k + 1) - 3 * k  # each build's boxes elsewhere
         tree = boxes_tree(lo, hi, seg, len(counts), device, method)
-        seg_lo, seg_hi = tree.seg_lower.numpy(), tree.seg_upper.numpy()
-        for s in (0, 2, 3):
-            np.testing.assert_array_equal(seg_lo[s], lo[seg == s].min(0), err_msg=f"build {k} ({method})")
-            np.testing.assert_array_equal(seg_hi[s], hi[seg == s].max(0), err_msg=f"build {k} ({method})")
-        assert np.all(seg_lo[1] > 1e38) and np.all(seg_hi[1] < -1e38)
+        assert_segment_boxes(tree, lo, hi, seg, counts, f"build {k} ({method})")
 
 
 def test_ploc_sah_beats_lbvh_with_large_triangles(device):
